@@ -1,0 +1,105 @@
+cmake_minimum_required(VERSION 3.25)
+project(metamorph VERSION 0.1.0 LANGUAGES CXX)
+
+# Build layout (design card): engine/ (mesh model + pipeline stages), kernels/ (hot loops, serial and
+# parallel side by side), cli/ (the metamorph command), tests/ (GoogleTest via CTest), bench/ (Google Benchmark).
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MM_TSAN "Build with ThreadSanitizer" OFF)
+option(MM_BUILD_BENCH "Build the Google Benchmark targets" ON)
+add_compile_options(-Wall -Wextra)
+if(MM_TSAN)
+  add_compile_options(-fsanitize=thread -g)
+  add_link_options(-fsanitize=thread)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(GTest REQUIRED)
+if(MM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  find_package(meshoptimizer QUIET)  # speed yardstick for the simplification benchmark only
+endif()
+
+# Where the shared model corpus lives (optional; the extended test tier and the benchmarks use it).
+set(MM_SHARED_MODELS "${CMAKE_SOURCE_DIR}/../shared/models" CACHE PATH "Shared model corpus")
+
+# One static library per engine module. Each globs engine/<module>/*.cpp and kernels/<prefix>*.cpp.
+# mm_add_module(NAME KERNEL_PREFIXES... DEPS ...)
+function(mm_add_module name)
+  cmake_parse_arguments(M "" "" "KERNELS;DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/${name}/*.cpp)
+  foreach(k IN LISTS M_KERNELS)
+    file(GLOB ksrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/${k}*.cpp)
+    list(APPEND srcs ${ksrcs})
+  endforeach()
+  if(srcs)
+    add_library(mm_${name} STATIC ${srcs})
+    set(scope PUBLIC)
+  else()  # a module with no sources yet is header-only
+    add_library(mm_${name} INTERFACE)
+    set(scope INTERFACE)
+  endif()
+  target_include_directories(mm_${name} ${scope} ${CMAKE_SOURCE_DIR})
+  target_link_libraries(mm_${name} ${scope} ${M_DEPS})
+  target_compile_definitions(mm_${name} ${scope} MM_SHARED_MODELS="${MM_SHARED_MODELS}"
+                                                 MM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endfunction()
+
+mm_add_module(core     KERNELS predicates DEPS Eigen3::Eigen TBB::tbb)
+mm_add_module(io       DEPS mm_core)
+mm_add_module(check    DEPS mm_core)
+mm_add_module(gen      DEPS mm_core)
+mm_add_module(simplify DEPS mm_core)
+mm_add_module(sphere   KERNELS flatten split relax DEPS mm_simplify mm_check embree)
+mm_add_module(warp     KERNELS rbf DEPS mm_core nanoflann::nanoflann nlohmann_json::nlohmann_json)
+mm_add_module(metamesh KERNELS locate DEPS mm_core embree)
+mm_add_module(morph    DEPS mm_io mm_check mm_sphere mm_warp mm_metamesh nlohmann_json::nlohmann_json)
+mm_add_module(batch    DEPS mm_morph)
+
+# The command line tool.
+file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
+add_executable(metamorph ${cli_srcs})
+target_link_libraries(metamorph PRIVATE mm_batch mm_gen CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Tests: tests/test_<module>_*.cpp is one executable linked with mm_<module> (or mm_morph for "cli").
+enable_testing()
+include(GoogleTest)
+file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
+foreach(src IN LISTS test_srcs)
+  get_filename_component(exe ${src} NAME_WE)
+  string(REGEX REPLACE "^test_([a-z]+)_.*$" "\\1" module ${exe})
+  add_executable(${exe} ${src})
+  target_link_libraries(${exe} PRIVATE mm_${module} mm_gen GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${exe} PRIVATE MM_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
+                                            MM_CLI="$<TARGET_FILE:metamorph>")
+  if(module STREQUAL "cli")
+    add_dependencies(${exe} metamorph)
+  endif()
+  gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
+
+# Benchmarks: bench/bench_<module>_*.cpp, linked like the tests.
+if(MM_BUILD_BENCH)
+  file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)
+  foreach(src IN LISTS bench_srcs)
+    get_filename_component(exe ${src} NAME_WE)
+    string(REGEX REPLACE "^bench_([a-z]+)_.*$" "\\1" module ${exe})
+    add_executable(${exe} ${src})
+    target_link_libraries(${exe} PRIVATE mm_${module} mm_gen benchmark::benchmark)
+    if(TARGET meshoptimizer::meshoptimizer)
+      target_link_libraries(${exe} PRIVATE meshoptimizer::meshoptimizer)
+      target_compile_definitions(${exe} PRIVATE MM_HAVE_MESHOPT=1)
+    endif()
+  endforeach()
+endif()

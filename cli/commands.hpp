@@ -1,0 +1,36 @@
+// Registry of subcommands: each cli/cmd_*.cpp registers itself with a static MM_COMMAND object.
+// A command only parses arguments, calls the engine and prints; errors propagate as mm::Error.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <vector>
+
+#include "engine/core/exec.hpp"
+
+namespace mm::cli {
+
+struct Command {
+  int order;  // position in --help
+  // Adds the subcommand to app. The callback it installs stores its exit status in *status.
+  std::function<void(CLI::App& app, int* status)> setup;
+};
+
+std::vector<Command>& commands();
+
+struct Register {
+  Register(int order, std::function<void(CLI::App&, int*)> setup) {
+    commands().push_back({order, std::move(setup)});
+  }
+};
+
+// --threads N and --serial, shared by every command; returns the Exec the flags fill in.
+void add_exec_options(CLI::App& sub, Exec& exec);
+
+// Applies exec's thread limit for the lifetime of the returned object (tbb::global_control).
+struct ThreadScope {
+  explicit ThreadScope(const Exec& exec);
+  ~ThreadScope();
+  void* control = nullptr;
+};
+
+}  // namespace mm::cli
