@@ -1,0 +1,23 @@
+// Mesh file input and output. Readers: OBJ, OFF, PLY (ascii, binary little/big endian, face lists or
+// tristrips), STL (ascii, binary; identical positions welded). Writers: OBJ, binary PLY.
+// Every failure throws mm::ReadError naming the file, the problem and where (line or byte offset).
+#pragma once
+#include <string>
+#include <string_view>
+
+#include "engine/core/mesh.hpp"
+
+namespace mm {
+
+// Reads by extension (.obj .off .ply .stl, case-insensitive). Faces with more than three corners are
+// fan-triangulated. Vertex order is the file's own.
+TriMesh read_mesh(const std::string& path);
+
+// Parses a file already in memory; `name` is used in error messages, `ext` chooses the format.
+TriMesh parse_mesh(std::string_view data, const std::string& name, const std::string& ext);
+
+// Writes by extension (.obj or .ply). Writes to a temporary file and renames it, so a failed write leaves
+// nothing behind. Throws mm::Error on failure.
+void write_mesh(const std::string& path, const TriMesh& mesh);
+
+}  // namespace mm

@@ -1,0 +1,67 @@
+// Paper section 3.2: QEM edge-collapse simplification (Garland and Heckbert 1997), contracting only mesh
+// edges and keeping the topology (closed, 2-manifold, genus 0), with every collapse recorded so that the
+// sequence can be replayed backwards as vertex splits (section 3.3.3).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/core/mesh.hpp"
+
+namespace mm {
+
+// Collapse i contracted edge (kept[i], removed[i]) into kept[i]. The one-ring of removed[i] at that
+// moment, counter-clockwise seen from outside and starting with kept[i], is
+// ring[ring_offset[i] .. ring_offset[i+1]): k, y1, ..., yj. Its faces were (r,k,y1), (r,y1,y2), ...,
+// (r,yj,k). The vertex split that undoes collapse i replaces k by r in faces (k, y_m, y_m+1),
+// m = 1..j-1, and adds the faces (r, k, y1) and (r, yj, k).
+struct CollapseRecord {
+  std::vector<int32_t> removed, kept;
+  std::vector<Vec3> removed_pos;   // position of removed[i] before collapse i
+  std::vector<Vec3> kept_before;   // position of kept[i] before collapse i
+  std::vector<Vec3> kept_after;    // position of kept[i] after collapse i
+  std::vector<int32_t> ring_offset{0};
+  std::vector<int32_t> ring;
+
+  size_t size() const { return removed.size(); }
+};
+
+struct SimplifyOptions {
+  int32_t target_vertices = 0;  // stop at this many vertices (0: no count target)
+  double max_error = 0.0025;    // paper's T_err: stop when MSE between versions `window` collapses apart exceeds it
+  int32_t window = 100;         // collapses between the two compared versions M' and M''
+  bool use_error_rule = true;   // apply the T_err stopping rule
+  int32_t min_vertices = 4;     // never below this (a tetrahedron)
+};
+
+enum class StopReason { TargetReached, ErrorThreshold, NoValidCollapse };
+
+struct SimplifyResult {
+  // Vertex indexing is the input's: V has the input's size, alive[v] says whether v remains; F holds the
+  // coarse faces in input vertex indices.
+  std::vector<Vec3> V;
+  std::vector<Tri> F;
+  std::vector<uint8_t> alive;
+  CollapseRecord record;
+  StopReason stop = StopReason::NoValidCollapse;
+  int32_t vertices = 0;  // remaining vertex count
+  double last_mse = 0.0; // MSE figure at the stop (error-rule units)
+};
+
+// Simplifies a closed, 2-manifold, genus-0 mesh (validated input). Deterministic.
+SimplifyResult simplify(const TriMesh& mesh, const SimplifyOptions& opt);
+
+// Continues simplifying an already simplified result in place (used by the sphere stage's guaranteed
+// path, down to a tetrahedron), appending to its record.
+void simplify_further(SimplifyResult& s, const SimplifyOptions& opt);
+
+// Compacts the coarse mesh: returns it with vertices renumbered 0..n-1 and fills coarse_to_input.
+TriMesh compact(const SimplifyResult& s, std::vector<int32_t>& coarse_to_input);
+
+// Replays the record backwards on s's faces from collapse `record.size()-1` down to `stop_at` (0 = all),
+// restoring connectivity exactly (face order may differ). Positions are not touched.
+std::vector<Tri> replay_splits(const SimplifyResult& s, size_t stop_at = 0);
+
+const char* to_string(StopReason r);
+
+}  // namespace mm
