@@ -1,0 +1,231 @@
+// Paper 3.3: the spherical parameterization pipeline (see sphere_map.hpp for the invariant).
+#include "engine/sphere/sphere_map.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "engine/core/error.hpp"
+#include "engine/core/timer.hpp"
+#include "kernels/predicates.hpp"
+#include "kernels/split.hpp"
+#include "kernels/split_mesh.hpp"
+
+namespace mm {
+namespace {
+
+nlohmann::json validity_json(const SphereValidity& v) {
+  return {{"ok", v.ok()},           {"flipped", v.flipped},       {"degenerate", v.degenerate},
+          {"off_sphere", v.off_sphere}, {"degree", v.degree}, {"first_bad_face", v.first_bad_face}};
+}
+
+void require_valid(const SphereValidity& v, const char* stage) {
+  if (!v.ok()) throw Error(std::string("sphere map: invalid embedding after ") + stage + ": " + v.summary());
+}
+
+// Coarse embedding by flattening (3.3.1/3.3.2) at decreasing coarse sizes. True on success.
+bool flatten_coarse(SimplifyResult& s, const SphereOptions& opt, std::vector<Vec3>& S, SphereReport& rep) {
+  std::vector<int32_t> to_input;
+  std::vector<Vec3> Sc;
+  for (int32_t attempt = 0; attempt < opt.flatten_attempts; ++attempt) {
+    if (attempt > 0) {
+      SimplifyOptions further = opt.simplify;
+      further.use_error_rule = false;
+      further.target_vertices = std::max(16, s.vertices / 4);
+      if (further.target_vertices >= s.vertices) break;
+      Timer t;
+      simplify_further(s, further);
+      rep.t_simplify += t.seconds();
+    }
+    const TriMesh coarse = compact(s, to_input);
+    FlattenReport fr;
+    Timer t;
+    const bool ok = flatten_to_sphere(coarse, opt.flatten, Sc, fr);
+    rep.t_flatten += t.seconds();
+    rep.flatten_iterations += fr.iterations;
+    if (ok && validate_sphere_embedding(Sc, coarse.F, opt.exec).ok()) {
+      for (size_t i = 0; i < to_input.size(); ++i) S[to_input[i]] = Sc[i];
+      return true;
+    }
+    rep.path_reason += "flattening failed at " + std::to_string(coarse.num_vertices()) + " vertices (" +
+                       (ok ? std::string("invalid projection") : fr.failure) + "); ";
+  }
+  return false;
+}
+
+// Relaxation graph over the vertices currently in the mesh.
+void build_graph(const SplitMesh& m, RelaxGraph& g, std::vector<int32_t>& row_of) {
+  g.verts.clear();
+  for (int32_t v = 0; v < static_cast<int32_t>(m.out.size()); ++v)
+    if (m.out[v] >= 0) g.verts.push_back(v);
+  split_mesh_rings(m, g.verts, g.offset, g.nbr);
+  color_relax_graph(g, row_of);
+}
+
+// Local repair for a split that found no valid position: relax the 2-ring of k (moves keep the
+// embedding valid), which reshapes the star polygon, then place again.
+bool repair_and_place(std::vector<Vec3>& S, const SplitMesh& m, int32_t k, const int32_t* y, int32_t j,
+                      SplitScratch& scratch, Vec3& r) {
+  std::vector<int32_t> verts{k}, offset, nbr;
+  for (int ring = 0; ring < 2; ++ring) {
+    split_mesh_rings(m, verts, offset, nbr);
+    for (int32_t v : nbr)
+      if (std::find(verts.begin(), verts.end(), v) == verts.end()) verts.push_back(v);
+  }
+  split_mesh_rings(m, verts, offset, nbr);
+  RelaxParams p;
+  for (int round = 0; round < 20; ++round) {
+    for (size_t i = 0; i < verts.size(); ++i)
+      relax_vertex(S, verts[i], &nbr[offset[i]], offset[i + 1] - offset[i], p);
+    if (place_split_vertex(S, k, y, j, scratch, r) != SplitPlacement::None) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void embed_tetrahedron(const std::vector<Tri>& F, std::vector<Vec3>& S) {
+  const Vec3 corner[4] = {snap_to_sphere(Vec3(1, 1, 1)), snap_to_sphere(Vec3(1, -1, -1)),
+                          snap_to_sphere(Vec3(-1, 1, -1)), snap_to_sphere(Vec3(-1, -1, 1))};
+  if (F.size() != 4) throw Error("embed_tetrahedron: " + std::to_string(F.size()) + " faces, expected 4");
+  // Vertices in order of appearance; any placement of K4 gives all faces the same sign.
+  int32_t ids[4], n = 0;
+  for (const Tri& t : F)
+    for (int32_t v : t)
+      if (std::find(ids, ids + n, v) == ids + n) {
+        if (n == 4) throw Error("embed_tetrahedron: more than 4 vertices");
+        ids[n++] = v;
+      }
+  for (int i = 0; i < 4; ++i) S[ids[i]] = corner[i];
+  if (orient_sphere(S[F[0][0]], S[F[0][1]], S[F[0][2]]) < 0) std::swap(S[ids[0]], S[ids[1]]);
+}
+
+nlohmann::json SphereReport::to_json() const {
+  return {{"path", path},
+          {"path_reason", path_reason},
+          {"coarse_vertices", coarse_vertices},
+          {"flatten_iterations", flatten_iterations},
+          {"splits", splits},
+          {"fallback_splits", bisector_splits + repaired_splits},
+          {"bisector_splits", bisector_splits},
+          {"repaired_splits", repaired_splits},
+          {"relax_moves", relax_moves},
+          {"seconds",
+           {{"simplify", t_simplify}, {"flatten", t_flatten}, {"splits", t_splits}, {"relax", t_relax},
+            {"total", t_total}}},
+          {"validity",
+           {{"coarse", validity_json(coarse_validity)},
+            {"after_splits", validity_json(split_validity)},
+            {"final", validity_json(validity)}}},
+          {"distortion",
+           {{"area_log_mean", distortion.area_log_mean},
+            {"area_log_p95", distortion.area_log_p95},
+            {"area_log_max", distortion.area_log_max},
+            {"angle_mean", distortion.angle_mean}}}};
+}
+
+SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
+  Timer total;
+  SphereResult res;
+  SphereReport& rep = res.report;
+  const int32_t nv = mesh.num_vertices();
+  std::vector<Vec3>& S = res.S;
+  S.assign(nv, Vec3::Zero());
+
+  // 3.2: simplification with the paper's rule, capped for the flattening.
+  Timer t;
+  SimplifyResult s = simplify(mesh, opt.simplify);
+  if (s.vertices > opt.max_coarse) {
+    SimplifyOptions cap = opt.simplify;
+    cap.use_error_rule = false;
+    cap.target_vertices = opt.max_coarse;
+    simplify_further(s, cap);
+  }
+  rep.t_simplify = t.seconds();
+
+  // 3.3.1/3.3.2, or the guaranteed tetrahedron.
+  const bool flattened = !opt.force_tetrahedron && flatten_coarse(s, opt, S, rep);
+  if (flattened) {
+    rep.path = "paper";
+  } else {
+    rep.path = "tetrahedron fallback";
+    if (opt.force_tetrahedron) rep.path_reason = "forced by option";
+    SimplifyOptions tet = opt.simplify;
+    tet.use_error_rule = false;
+    tet.target_vertices = 4;
+    tet.min_vertices = 4;
+    t.reset();
+    simplify_further(s, tet);
+    rep.t_simplify += t.seconds();
+    if (s.vertices != 4)
+      throw Error("sphere map: simplification stopped at " + std::to_string(s.vertices) +
+                  " vertices, not a tetrahedron (" + to_string(s.stop) + ")");
+    embed_tetrahedron(s.F, S);
+  }
+  rep.coarse_vertices = s.vertices;
+  {
+    std::vector<Vec3> Sc;
+    std::vector<int32_t> to_input;
+    const TriMesh coarse = compact(s, to_input);
+    for (int32_t v : to_input) Sc.push_back(S[v]);
+    rep.coarse_validity = validate_sphere_embedding(Sc, coarse.F, opt.exec);
+    require_valid(rep.coarse_validity, "the coarse embedding");
+  }
+
+  // 3.3.3: vertex splits, newest collapse first; relaxation after every doubling.
+  t.reset();
+  SplitMesh m = make_split_mesh(s.F, nv, mesh.F.size());
+  const CollapseRecord& rec = s.record;
+  SplitScratch scratch;
+  RelaxGraph g;
+  std::vector<int32_t> row_of(nv);
+  RelaxParams rp;
+  rp.sweeps = opt.relax_sweeps;
+  rp.target = opt.relax_target;
+  rp.V3 = &mesh.V;
+  int64_t alive = s.vertices, relaxed_at = s.vertices;
+  double relax_seconds = 0.0;
+  for (size_t i = rec.size(); i-- > 0;) {
+    const int32_t r = rec.removed[i], k = rec.kept[i];
+    const int32_t* y = &rec.ring[rec.ring_offset[i] + 1];
+    const int32_t j = rec.ring_offset[i + 1] - rec.ring_offset[i] - 1;
+    Vec3 pos;
+    const SplitPlacement how = place_split_vertex(S, k, y, j, scratch, pos);
+    if (how == SplitPlacement::Bisector) ++rep.bisector_splits;
+    if (how == SplitPlacement::None) {
+      if (!repair_and_place(S, m, k, y, j, scratch, pos))
+        throw Error("sphere map: vertex split " + std::to_string(rec.size() - i) + " of " +
+                    std::to_string(rec.size()) + " (vertex " + std::to_string(r) + " from " +
+                    std::to_string(k) + ", ring of " + std::to_string(j) +
+                    "): no valid position, even after local repair");
+      ++rep.repaired_splits;
+    }
+    S[r] = pos;
+    split_vertex(m, r, k, y, j);
+    ++rep.splits;
+    if (opt.relax && ++alive >= 2 * relaxed_at && i > 0) {
+      Timer tr;
+      build_graph(m, g, row_of);
+      rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
+      relaxed_at = alive;
+      relax_seconds += tr.seconds();
+    }
+  }
+  rep.t_splits = t.seconds() - relax_seconds;
+  rep.split_validity = validate_sphere_embedding(S, mesh.F, opt.exec);
+  require_valid(rep.split_validity, "the vertex splits");
+
+  t.reset();
+  if (opt.relax) {
+    build_graph(m, g, row_of);
+    rp.sweeps = opt.relax_iterations;
+    rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
+  }
+  rep.t_relax = relax_seconds + t.seconds();
+  rep.validity = validate_sphere_embedding(S, mesh.F, opt.exec);
+  require_valid(rep.validity, "the relaxation");
+  rep.distortion = sphere_distortion(mesh.V, S, mesh.F, opt.exec);
+  rep.t_total = total.seconds();
+  return res;
+}
+
+}  // namespace mm

@@ -1,0 +1,66 @@
+// Paper 3.3: spherical parameterization of a closed genus-0 mesh, valid by construction.
+// Pipeline: simplify (3.2) -> coarse embedding (3.3.1/3.3.2 flattening and projection; when that fails,
+// the guaranteed path: simplify further to a tetrahedron, embedded as a regular tetrahedron) -> the
+// vertex split sequence (3.3.3), every re-inserted vertex placed where its new faces are positive under
+// the exact predicate -> relaxation interleaved after every doubling of the vertex count and at the end.
+// Invariant: the embedding is valid (all faces positive, degree 1) after every split and every move;
+// the result is checked at the end and an invalid one is never returned (mm::Error instead).
+#pragma once
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/core/exec.hpp"
+#include "engine/core/mesh.hpp"
+#include "engine/core/sphere_embedding.hpp"
+#include "engine/simplify/simplify.hpp"
+#include "engine/sphere/distortion.hpp"
+#include "engine/sphere/flatten.hpp"
+#include "kernels/relax.hpp"
+
+namespace mm {
+
+struct SphereOptions {
+  SimplifyOptions simplify;          // the paper's rule (T_err, window)
+  int32_t max_coarse = 1000;         // cap on the coarse mesh handed to flattening
+  int32_t flatten_attempts = 2;      // flatten at max_coarse, then at 1/4 of that, ...
+  FlattenOptions flatten;
+  bool force_tetrahedron = false;    // skip flattening: the guaranteed path only
+  bool relax = true;
+  int32_t relax_sweeps = 3;          // after every doubling of the vertex count
+  int32_t relax_iterations = 10;     // final sweeps at full resolution
+  RelaxTarget relax_target = RelaxTarget::Uniform;
+  Exec exec;
+};
+
+struct SphereReport {
+  std::string path;  // "paper" or "tetrahedron fallback"
+  std::string path_reason;
+  int32_t coarse_vertices = 0;
+  int64_t flatten_iterations = 0;
+  int64_t splits = 0;
+  int64_t bisector_splits = 0;  // placed by the search along the angle at k
+  int64_t repaired_splits = 0;  // needed a local relaxation first
+  int64_t relax_moves = 0;
+  double t_simplify = 0, t_flatten = 0, t_splits = 0, t_relax = 0, t_total = 0;
+  SphereValidity coarse_validity, split_validity, validity;
+  SphereDistortion distortion;
+
+  nlohmann::json to_json() const;
+};
+
+struct SphereResult {
+  std::vector<Vec3> S;  // one unit vector per input vertex, input order
+  SphereReport report;
+};
+
+// mesh: validated (closed, 2-manifold, genus 0, every vertex referenced), PCA-normalized, outward CCW.
+// Throws mm::Error if the mesh cannot be simplified to a tetrahedron or a split cannot be placed.
+SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt = {});
+
+// The guaranteed coarse embedding: the 4 vertices of a tetrahedron mesh F (4 faces) at a regular
+// tetrahedron's corners, oriented so that all faces are positive. S is indexed like F's vertex ids.
+void embed_tetrahedron(const std::vector<Tri>& F, std::vector<Vec3>& S);
+
+}  // namespace mm

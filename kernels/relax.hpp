@@ -1,0 +1,46 @@
+// Sphere relaxation (supports paper 3.3.3: counters the geometric shrinking of long split sequences and
+// lowers distortion). Each vertex moves toward the projected centroid of its one-ring (full step, else
+// 1/2, else 1/4) and a move is kept only when every incident face stays strictly positive under the
+// exact orient_sphere, which keeps a valid embedding valid (same argument as the vertex split, see
+// kernels/split.cpp). Vertices are processed colour class by colour class (deterministic greedy
+// colouring: no two neighbours share a class), Jacobi within a class, so the serial reference and the
+// TBB path give bitwise the same result.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/exec.hpp"
+#include "engine/core/mesh.hpp"
+
+namespace mm {
+
+// CCW one-rings of the vertices to relax (CSR over rows; nbr holds vertex ids), grouped by colour.
+struct RelaxGraph {
+  std::vector<int32_t> verts;         // vertex id of each row
+  std::vector<int32_t> offset, nbr;   // ring of row i: nbr[offset[i] .. offset[i+1])
+  std::vector<int32_t> order;         // rows sorted by colour (stable)
+  std::vector<int32_t> class_offset;  // colour c: order[class_offset[c] .. class_offset[c+1])
+};
+
+// Colours the rows greedily in row order (smallest colour unused by already coloured neighbours).
+// `row_of` is scratch of size >= max vertex id + 1.
+void color_relax_graph(RelaxGraph& g, std::vector<int32_t>& row_of);
+
+enum class RelaxTarget {
+  Uniform,  // centroid of the ring
+  Area      // centroid of the incident face centroids weighted by spherical / 3D area ratio
+};
+
+struct RelaxParams {
+  int32_t sweeps = 3;
+  RelaxTarget target = RelaxTarget::Uniform;
+  const std::vector<Vec3>* V3 = nullptr;  // 3D positions (required by RelaxTarget::Area)
+};
+
+// Runs the sweeps over g; returns the number of accepted moves. S must be a valid embedding on g.
+int64_t relax_sphere(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p, const Exec& exec);
+
+// One move of vertex v with ring ring[0..d) (serial use, e.g. local repair). Returns true if it moved.
+bool relax_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d, const RelaxParams& p);
+
+}  // namespace mm

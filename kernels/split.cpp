@@ -1,0 +1,112 @@
+// Paper 3.3.3: vertex split placement on the sphere (candidate grid of Figure 4, exact validity).
+//
+// Why positive new faces suffice. Before the split the embedding is valid: faces are positive
+// spherical triangles (minor-arc edges) covering the sphere exactly once, so the faces of k that the
+// split gives to r, T_old = sum_m (k, y_m, y_m+1), cover the star polygon Q = (k, y_1, ..., y_j) once
+// and nothing else (covering function w_old = indicator of Q). The new faces are the cone from r,
+// T_new = (r, k, y_1) + sum_m (r, y_m, y_m+1) + (r, y_j, k). Both 2-chains have the same boundary
+// k->y_1->...->y_j->k (the edges from r cancel), so their covering functions differ by a constant c.
+// A positive triangle with vertex r never covers points near -r (it lies on r's side of the great
+// circle through its other two vertices), so w_new = 0 near -r, and c = -w_old(-r) is 0 or -1. If it
+// were -1, w_new would be -1 on the faces of k that stay outside Q (k keeps at least one face), which
+// is impossible for a sum of positive triangles. So c = 0: the new faces tile exactly Q, the rest of
+// the mesh is untouched, and the embedding stays valid (all faces positive, degree 1). Such an r lies
+// strictly inside Q (w_new >= 1 around r and r is on no edge of Q), so it coincides with no vertex.
+// Such positions exist: Q's kernel contains the points near k inside Q's angle at k, because k sees
+// every edge (y_m, y_m+1) positively (the old faces) and both edges at k from inside.
+#include "kernels/split.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "kernels/predicates.hpp"
+
+namespace mm {
+namespace {
+
+constexpr int kLevels = 8;  // 3 levels of 1-to-4 subdivision: 8 segments per edge
+
+// Squared sine of the smallest angle of the chord triangle (r, a, b), or -1 if it is not positive
+// in double arithmetic (the exact test comes later).
+inline double quality(const Vec3& r, const Vec3& a, const Vec3& b) {
+  const Vec3 da = a - r, db = b - r, e = b - a;
+  const Vec3 n = da.cross(db);
+  if (!(n.dot(r) > 0.0)) return -1.0;
+  const double la = da.squaredNorm(), lb = db.squaredNorm(), le = e.squaredNorm();
+  const double prod = la * lb * le;
+  if (!(prod > 0.0)) return -1.0;
+  return n.squaredNorm() * std::min({la, lb, le}) / prod;
+}
+
+// Min over the new faces around r, stopping early once below `floor`.
+inline double min_quality(const Vec3& r, const std::vector<Vec3>& P, double floor) {
+  const size_t n = P.size();
+  double q = 1e300;
+  for (size_t i = 0; i < n && q > floor; ++i) q = std::min(q, quality(r, P[i], P[i + 1 == n ? 0 : i + 1]));
+  return q;
+}
+
+bool bisector_search(const std::vector<Vec3>& P, Vec3& r) {
+  const Vec3& k = P[0];
+  const Vec3 u1 = (P[1] - P[1].dot(k) * k).normalized();
+  const Vec3 u2 = (P.back() - P.back().dot(k) * k).normalized();
+  const Vec3 w = k.cross(u1);  // left of u1: the inside of Q at k
+  double theta = std::atan2(u2.dot(w), u2.dot(u1));
+  if (theta <= 0.0) theta += 2.0 * std::numbers::pi;
+  double reach = 1e300;
+  for (size_t i = 1; i < P.size(); ++i) reach = std::min(reach, (P[i] - k).norm());
+  for (const double frac : {0.5, 0.25, 0.75, 0.125, 0.875}) {
+    const double phi = frac * theta;
+    const Vec3 d = std::cos(phi) * u1 + std::sin(phi) * w;
+    for (double s = 0.5 * reach; s > 0.0; s *= 0.5) {
+      const Vec3 c = snap_to_sphere(k + s * d);
+      if (c == k) break;
+      if (split_position_valid(c, P)) {
+        r = c;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+bool split_position_valid(const Vec3& r, const std::vector<Vec3>& P) {
+  const size_t n = P.size();
+  for (size_t i = 0; i < n; ++i)
+    if (orient_sphere(r, P[i], P[i + 1 == n ? 0 : i + 1]) <= 0) return false;
+  return true;
+}
+
+SplitPlacement place_split_vertex(const std::vector<Vec3>& S, int32_t k, const int32_t* y, int32_t j,
+                                  SplitScratch& scratch, Vec3& r) {
+  std::vector<Vec3>& P = scratch.P;
+  P.resize(j + 1);
+  P[0] = S[k];
+  for (int32_t m = 0; m < j; ++m) P[m + 1] = S[y[m]];
+
+  double best = 0.0;  // only strictly positive quality is acceptable
+  bool found = false;
+  const Vec3& K = P[0];
+  for (int32_t m = 1; m < j; ++m) {  // fan triangle (k, y_m, y_m+1) = (P[0], P[m], P[m+1])
+    const Vec3& A = P[m];
+    const Vec3& B = P[m + 1];
+    for (int a = 1; a < kLevels; ++a)
+      for (int b = (m >= 2 ? 0 : 1); a + b < kLevels; ++b) {  // b = 0: inner edge (k, y_m)
+        const int c = kLevels - a - b;                          // c >= 1
+        const Vec3 x = snap_to_sphere(double(a) * K + double(c) * A + double(b) * B);
+        const double q = min_quality(x, P, best);
+        if (q > best && split_position_valid(x, P)) {
+          best = q;
+          r = x;
+          found = true;
+        }
+      }
+  }
+  if (found) return SplitPlacement::Grid;
+  return bisector_search(P, r) ? SplitPlacement::Bisector : SplitPlacement::None;
+}
+
+}  // namespace mm

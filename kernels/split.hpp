@@ -1,0 +1,31 @@
+// Paper 3.3.3: position of a re-inserted vertex in a vertex split on the sphere.
+// Invariant: a returned position r makes every new face around r, (r, k, y_1), (r, y_m, y_m+1),
+// (r, y_j, k), strictly positive under the exact orient_sphere. That alone keeps a valid embedding
+// valid (proof in split.cpp).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/mesh.hpp"
+
+namespace mm {
+
+enum class SplitPlacement { Grid, Bisector, None };
+
+// Reused buffers (no allocation per split once grown).
+struct SplitScratch {
+  std::vector<Vec3> P;  // k, y_1, ..., y_j
+};
+
+// Places r for the split of k with ring y[0..j) (CCW; positions S[k], S[y_m] on the unit sphere).
+// First the paper's candidates: the points of 3 levels of 1-to-4 subdivision of the fan triangles
+// (k, y_m, y_m+1) projected to the sphere, choosing the valid one maximizing the minimum angle of r's
+// new faces (angles of the chord triangles). If none is valid: points along directions inside the
+// angle of the star polygon at k, at halving distances from k. Returns None when both fail.
+SplitPlacement place_split_vertex(const std::vector<Vec3>& S, int32_t k, const int32_t* y, int32_t j,
+                                  SplitScratch& scratch, Vec3& r);
+
+// Exact test of the invariant above for a position r.
+bool split_position_valid(const Vec3& r, const std::vector<Vec3>& P);
+
+}  // namespace mm

@@ -1,0 +1,69 @@
+// Paper 3.3 sphere stage: valid embeddings (0 flipped, 0 degenerate, degree 1) on generated shapes and,
+// in the extended tier, on every shared model; both the paper path and the guaranteed tetrahedron path.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "engine/check/prepare_input.hpp"
+#include "engine/gen/shapes.hpp"
+#include "engine/io/mesh_io.hpp"
+#include "engine/simplify/normalize.hpp"
+#include "engine/sphere/sphere_map.hpp"
+
+using namespace mm;
+
+namespace {
+
+TriMesh normalized(TriMesh m) {
+  apply_pose(pca_pose(m.V, m.F), m.V);
+  return m;
+}
+
+void expect_valid(const TriMesh& mesh, const SphereResult& res) {
+  ASSERT_EQ(res.S.size(), mesh.V.size());
+  const SphereValidity v = validate_sphere_embedding(res.S, mesh.F);
+  EXPECT_TRUE(v.ok()) << v.summary();
+  EXPECT_EQ(v.flipped, 0);
+  EXPECT_EQ(v.degenerate, 0);
+  EXPECT_NEAR(v.degree, 1.0, 1e-6);
+  EXPECT_EQ(res.report.splits, int64_t(mesh.V.size()) - res.report.coarse_vertices);
+}
+
+}  // namespace
+
+TEST(SphereMap, Icosphere) {
+  const TriMesh m = normalized(make_icosphere(3));
+  const SphereResult res = sphere_map(m);
+  expect_valid(m, res);
+  std::cout << res.report.to_json().dump() << "\n";
+}
+
+TEST(SphereMap, IcosphereTetrahedronPath) {
+  const TriMesh m = normalized(make_icosphere(3));
+  SphereOptions opt;
+  opt.force_tetrahedron = true;
+  const SphereResult res = sphere_map(m, opt);
+  expect_valid(m, res);
+  EXPECT_EQ(res.report.path, "tetrahedron fallback");
+  EXPECT_EQ(res.report.coarse_vertices, 4);
+  std::cout << res.report.to_json().dump() << "\n";
+}
+
+TEST(SphereMapShared, EveryModel) {
+  const std::filesystem::path dir = MM_SHARED_MODELS;
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no shared models";
+  for (const char* name : {"sphere.obj", "decimated-knight.off", "cow.off", "spot.obj", "bunny.off",
+                           "decimated-max.obj", "homer.obj", "armadillo.obj", "horse.ply"}) {
+    const MorphInput in = prepare_input(read_mesh((dir / name).string()), name);
+    const TriMesh m = normalized(in.mesh);
+    for (bool tet : {false, true}) {
+      SphereOptions opt;
+      opt.force_tetrahedron = tet;
+      const SphereResult res = sphere_map(m, opt);
+      SCOPED_TRACE(name);
+      expect_valid(m, res);
+      std::cout << name << " " << res.report.to_json().dump() << "\n";
+    }
+  }
+}
