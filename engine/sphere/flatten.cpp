@@ -1,0 +1,199 @@
+// Paper 3.3.1 and 3.3.2: curvature flattening in rounds of `check_every` moves, each round followed by
+// the projection test. Invariant: S is returned (true) only when validate_sphere_embedding(S, F).ok().
+//
+// Frame: the working copy is translated to its area-weighted centroid and scaled to a maximum radius of
+// 1 before flattening and after every round (neither changes visibility from the centroid), so `dist`
+// keeps its meaning while the barycentre moves shrink the mesh. chi (eq. 1) is the mean face area of the
+// current mesh, recomputed at the start of every round.
+//
+// Projection test, in this order (cheapest rejection first): c = area-weighted centroid of the current
+// mesh; T_i = p_i - c; (1) every face (a, b, c) of T must satisfy orient3d(a, b, c, 0) > 0 (exact: every
+// face front-facing from c, which with a closed genus-0 mesh makes radial projection a bijection);
+// (2) the paper's visibility test: an Embree ray from c towards each vertex must first hit a face incident
+// to that vertex or a face no nearer than the vertex (up to a relative 1e-5); (3) S_i = snap_to_sphere(T_i)
+// must pass validate_sphere_embedding (rounding can still flip a sliver: then flattening goes on).
+#include "engine/sphere/flatten.hpp"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "engine/core/error.hpp"
+#include "engine/core/halfedges.hpp"
+#include "engine/core/sphere_embedding.hpp"
+#include "engine/core/timer.hpp"
+#include "kernels/flatten.hpp"
+#include "kernels/predicates.hpp"
+
+namespace mm {
+
+namespace {
+
+// Default budget (max_iterations = 0): this many moves per vertex.
+constexpr int64_t kFlattenBudgetPerVertex = 200;
+
+// Translates V to its centroid and scales it to maximum radius 1.
+void renormalize(std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& exec) {
+  const Vec3 c = flatten_centroid(V, F, exec);
+  double r = 0.0;
+  for (Vec3& p : V) {
+    p -= c;
+    r = std::max(r, p.norm());
+  }
+  for (Vec3& p : V) p /= r;
+}
+
+struct Embree {
+  RTCDevice device = nullptr;
+  ~Embree() {
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+// Number of vertices of T (seen from the origin) whose ray first hits a face that is neither incident to
+// them nor at least as far as they are.
+int64_t hidden_vertices(const std::vector<Vec3>& T, const std::vector<Tri>& F, Embree& embree,
+                        const Exec& exec) {
+  if (!embree.device) embree.device = rtcNewDevice(nullptr);
+  RTCScene scene = rtcNewScene(embree.device);
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);  // watertight: rays aimed at vertices must not slip through
+  RTCGeometry geom = rtcNewGeometry(embree.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), T.size()));
+  auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
+                                                            RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), F.size()));
+  for (size_t i = 0; i < T.size(); ++i)
+    for (int k = 0; k < 3; ++k) vb[3 * i + k] = static_cast<float>(T[i][k]);
+  for (size_t f = 0; f < F.size(); ++f)
+    for (int k = 0; k < 3; ++k) ib[3 * f + k] = static_cast<uint32_t>(F[f][k]);
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(scene);
+
+  auto count = [&](size_t lo, size_t hi) {
+    int64_t hidden = 0;
+    RTCIntersectContext ctx;
+    for (size_t i = lo; i < hi; ++i) {
+      const double len = T[i].norm();
+      const Vec3 d = T[i] / len;
+      rtcInitIntersectContext(&ctx);
+      RTCRayHit rh{};
+      rh.ray.dir_x = static_cast<float>(d.x());
+      rh.ray.dir_y = static_cast<float>(d.y());
+      rh.ray.dir_z = static_cast<float>(d.z());
+      rh.ray.tfar = std::numeric_limits<float>::infinity();
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &ctx, &rh);
+      // A miss (the float ray slipped through at a vertex of sliver faces) has nothing in front of the
+      // vertex either; the exact front-facing test made before is the stronger condition.
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      const Tri& t = F[rh.hit.primID];
+      const bool incident = t[0] == static_cast<int32_t>(i) || t[1] == static_cast<int32_t>(i) ||
+                            t[2] == static_cast<int32_t>(i);
+      if (!incident && rh.ray.tfar < len * (1.0 - 1e-5)) ++hidden;
+    }
+    return hidden;
+  };
+  const int64_t hidden =
+      exec.serial ? count(0, T.size())
+                  : tbb::parallel_reduce(
+                        tbb::blocked_range<size_t>(0, T.size(), 256), int64_t{0},
+                        [&](const tbb::blocked_range<size_t>& r, int64_t h) { return h + count(r.begin(), r.end()); },
+                        [](int64_t a, int64_t b) { return a + b; });
+  rtcReleaseScene(scene);
+  return hidden;
+}
+
+// The projection test; on success fills S. `why` says what failed.
+bool try_project(const std::vector<Vec3>& V, const std::vector<Tri>& F, std::vector<Vec3>& T,
+                 std::vector<Vec3>& S, Embree& embree, const Exec& exec, std::string& why) {
+  const Vec3 c = flatten_centroid(V, F, exec);
+  T.resize(V.size());
+  for (size_t i = 0; i < V.size(); ++i) T[i] = V[i] - c;
+  const FlattenStar star = flatten_star_test(T, F, exec);
+  if (star.back > 0) {
+    why = std::to_string(star.back) + " faces not front-facing from the centroid (first face " +
+          std::to_string(star.first) + ")";
+    return false;
+  }
+  const int64_t hidden = hidden_vertices(T, F, embree, exec);
+  if (hidden > 0) {
+    why = std::to_string(hidden) + " vertices hidden from the centroid";
+    return false;
+  }
+  S.resize(V.size());
+  for (size_t i = 0; i < V.size(); ++i) S[i] = snap_to_sphere(T[i]);
+  const SphereValidity val = validate_sphere_embedding(S, F, exec);
+  if (!val.ok()) {
+    why = "projection invalid after rounding: " + val.summary();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool flatten_to_sphere(const TriMesh& coarse, const FlattenOptions& opt, std::vector<Vec3>& S,
+                       FlattenReport& report) {
+  const Timer timer;
+  report = FlattenReport{};
+  const int32_t n = coarse.num_vertices();
+  if (n < 4 || coarse.F.size() != 2 * static_cast<size_t>(n) - 4)
+    throw InputError("flatten_to_sphere: expected a closed genus-0 mesh (|F| = 2|V| - 4), got " +
+                     std::to_string(n) + " vertices and " + std::to_string(coarse.F.size()) + " faces");
+  for (size_t f = 0; f < coarse.F.size(); ++f)
+    for (int32_t v : coarse.F[f])
+      if (v < 0 || v >= n)
+        throw InputError("flatten_to_sphere: face " + std::to_string(f) + " references vertex " +
+                         std::to_string(v) + " of " + std::to_string(n));
+  if (!(opt.dist >= 0.0) || opt.check_every < 0 || opt.max_iterations < 0)
+    throw InputError("flatten_to_sphere: dist, check_every and max_iterations must be >= 0");
+  const Halfedges he = build_halfedges(coarse.F, n);
+  const VertexRings R = build_vertex_rings(he, n);
+  for (int32_t v = 0; v < n; ++v)
+    if (R.degree(v) < 3)
+      throw InputError("flatten_to_sphere: vertex " + std::to_string(v) + " has degree " +
+                       std::to_string(R.degree(v)));
+
+  const int64_t round = opt.check_every > 0 ? opt.check_every : n;
+  const int64_t budget = opt.max_iterations > 0 ? opt.max_iterations : kFlattenBudgetPerVertex * n;
+  std::vector<Vec3> V = coarse.V, T;
+  FlattenWork work;
+  Embree embree;
+  std::string why;
+  renormalize(V, coarse.F, opt.exec);
+  for (;;) {
+    ++report.checks;
+    if (try_project(V, coarse.F, T, S, embree, opt.exec, why)) {
+      report.projected = true;
+      break;
+    }
+    if (report.iterations >= budget) {
+      report.failure = "budget of " + std::to_string(budget) + " moves exhausted: " + why;
+      break;
+    }
+    const double chi = flatten_mean_face_area(V, coarse.F, opt.exec);
+    flatten_refresh(V, R, chi, work, opt.exec);
+    const FlattenMoves m = flatten_moves(V, R, chi, opt.dist, std::min(round, budget - report.iterations),
+                                         work, opt.exec);
+    report.iterations += m.moves;
+    if (m.moves == 0) {
+      report.failure = "flattening stalled (no move larger than dist) after " +
+                       std::to_string(report.iterations) + " moves: " + why;
+      break;
+    }
+    renormalize(V, coarse.F, opt.exec);
+  }
+  report.seconds = timer.seconds();
+  return report.projected;
+}
+
+}  // namespace mm

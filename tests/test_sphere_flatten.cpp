@@ -1,0 +1,203 @@
+// Paper 3.3.1-3.3.2: curvature of eq. (1), the flattening loop (serial and parallel), the projection test.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "engine/core/halfedges.hpp"
+#include "engine/core/sphere_embedding.hpp"
+#include "engine/gen/subdivide.hpp"
+#include "engine/sphere/flatten.hpp"
+#include "kernels/flatten.hpp"
+
+using namespace mm;
+
+namespace {
+
+TriMesh icosahedron() {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  TriMesh m;
+  m.V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  m.F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+         {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  return m;
+}
+
+TriMesh icosphere(int levels) {
+  TriMesh m = icosahedron();
+  for (Vec3& p : m.V) p.normalize();
+  for (int l = 0; l < levels; ++l) {
+    m = subdivide_midpoint(m);
+    for (Vec3& p : m.V) p.normalize();
+  }
+  return m;
+}
+
+// Smooth radial noise: r = 1 + amp * (sum of a few low-frequency waves).
+TriMesh blob(int levels, double amp, int seed) {
+  TriMesh m = icosphere(levels);
+  for (Vec3& p : m.V) {
+    const double w = std::sin(3 * p.x() + seed) * std::cos(2 * p.y() - seed) + std::sin(4 * p.z() + 2 * seed);
+    p *= 1.0 + amp * w;
+  }
+  return m;
+}
+
+// A unit icosphere stretched to (sx, sy, sz).
+TriMesh ellipsoid(int levels, double sx, double sy, double sz) {
+  TriMesh m = icosphere(levels);
+  for (Vec3& p : m.V) p = Vec3(sx * p.x(), sy * p.y(), sz * p.z());
+  return m;
+}
+
+// A long ellipsoid bent into a U (arms of the U on both sides of the centroid): not star-shaped.
+TriMesh u_shape(int levels) {
+  TriMesh m = ellipsoid(levels, 3.0, 0.3, 0.3);
+  const double R = 3.0 / (0.9 * std::numbers::pi);
+  for (Vec3& p : m.V) {
+    const double a = p.x() / R;
+    p = Vec3((R + p.y()) * std::sin(a), (R + p.y()) * std::cos(a), p.z());
+  }
+  return m;
+}
+
+double max_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double d = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) d = std::max(d, (a[i] - b[i]).norm());
+  return d;
+}
+
+FlattenOptions serial_options() {
+  FlattenOptions o;
+  o.exec.serial = true;
+  return o;
+}
+
+}  // namespace
+
+TEST(FlattenCurvature, RegularIcosahedronAngleDefect) {
+  const TriMesh m = icosahedron();
+  const Halfedges he = build_halfedges(m.F, m.num_vertices());
+  const VertexRings R = build_vertex_rings(he, m.num_vertices());
+  const double chi = flatten_mean_face_area_serial(m.V, m.F);
+  const double edge = 2.0;  // |(-1,t,0) - (1,t,0)|
+  EXPECT_NEAR(chi, std::sqrt(3.0) / 4.0 * edge * edge, 1e-12);
+  // Five equilateral triangles meet at each vertex: defect 2 pi - 5 pi / 3 = pi / 3.
+  const double expected = (std::numbers::pi / 3.0) / (chi + 5.0 * chi / 3.0);
+  for (int32_t v = 0; v < m.num_vertices(); ++v) EXPECT_NEAR(flatten_curvature(m.V, R, chi, v), expected, 1e-12);
+}
+
+TEST(FlattenCurvature, CubeCornersAndFlatFaceCentres) {
+  // A cube whose faces are split into four triangles around a centre vertex: corners have three right
+  // angles (defect pi / 2), face centres are flat (K = 0).
+  TriMesh m;
+  for (int i = 0; i < 8; ++i) m.V.push_back(Vec3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    const int32_t c = m.num_vertices();
+    m.V.push_back((m.V[q[0]] + m.V[q[1]] + m.V[q[2]] + m.V[q[3]]) / 4.0);
+    for (int k = 0; k < 4; ++k) m.F.push_back({q[k], q[(k + 1) % 4], c});
+  }
+  const Halfedges he = build_halfedges(m.F, m.num_vertices());
+  const VertexRings R = build_vertex_rings(he, m.num_vertices());
+  const double chi = flatten_mean_face_area_serial(m.V, m.F);
+  EXPECT_NEAR(chi, 1.0, 1e-12);  // 24 triangles of area 1 (cube of side 2)
+  for (int32_t v = 0; v < 8; ++v) {
+    // Each corner: 3 incident triangles; each corner angle pi / 4 in the triangle (corner, corner, centre).
+    // Corner degree is 6 faces? No: a corner touches 2 triangles per incident cube face.
+    const double defect = 2.0 * std::numbers::pi - 6.0 * std::numbers::pi / 4.0;
+    EXPECT_NEAR(flatten_curvature(m.V, R, chi, v), defect / (chi + 6.0 / 3.0), 1e-12);
+  }
+  for (int32_t v = 8; v < 14; ++v) EXPECT_NEAR(flatten_curvature(m.V, R, chi, v), 0.0, 1e-12);
+}
+
+TEST(FlattenCurvature, SerialAndParallelRefreshAgreeBitwise) {
+  const TriMesh m = blob(4, 0.2, 1);
+  const Halfedges he = build_halfedges(m.F, m.num_vertices());
+  const VertexRings R = build_vertex_rings(he, m.num_vertices());
+  const double chi = flatten_mean_face_area_serial(m.V, m.F);
+  EXPECT_EQ(chi, flatten_mean_face_area_parallel(m.V, m.F));
+  EXPECT_EQ(flatten_centroid_serial(m.V, m.F), flatten_centroid_parallel(m.V, m.F));
+  FlattenWork a, b;
+  flatten_refresh_serial(m.V, R, chi, a);
+  flatten_refresh_parallel(m.V, R, chi, b);
+  EXPECT_EQ(a.K, b.K);
+}
+
+TEST(FlattenProjection, AcceptsConvexRejectsU) {
+  for (bool serial : {true, false}) {
+    FlattenOptions o;
+    o.exec.serial = serial;
+    o.max_iterations = 1;  // a single move at most: the answer is the projection test's
+    std::vector<Vec3> S;
+    FlattenReport rep;
+    EXPECT_TRUE(flatten_to_sphere(ellipsoid(3, 1.0, 0.6, 0.4), o, S, rep)) << rep.failure;
+    EXPECT_EQ(rep.iterations, 0);
+    EXPECT_TRUE(validate_sphere_embedding(S, ellipsoid(3, 1.0, 0.6, 0.4).F).ok());
+
+    EXPECT_FALSE(flatten_to_sphere(u_shape(3), o, S, rep));
+    EXPECT_NE(rep.failure.find("not front-facing"), std::string::npos) << rep.failure;
+  }
+}
+
+TEST(FlattenProjection, StarTestCountsBackFaces) {
+  TriMesh m = icosphere(2);
+  EXPECT_EQ(flatten_star_test_serial(m.V, m.F).back, 0);
+  std::swap(m.F[7][0], m.F[7][1]);  // one face turned inside out
+  const FlattenStar s = flatten_star_test_serial(m.V, m.F), p = flatten_star_test_parallel(m.V, m.F);
+  EXPECT_EQ(s.back, 1);
+  EXPECT_EQ(s.first, 7);
+  EXPECT_EQ(p.back, s.back);
+  EXPECT_EQ(p.first, s.first);
+}
+
+TEST(Flatten, SmoothBlobsReachValidEmbedding) {
+  for (int seed = 0; seed < 4; ++seed)
+    for (bool serial : {true, false}) {
+      const TriMesh m = blob(3, 0.45, seed);
+      FlattenOptions o;
+      o.exec.serial = serial;
+      std::vector<Vec3> S;
+      FlattenReport rep;
+      ASSERT_TRUE(flatten_to_sphere(m, o, S, rep)) << "seed " << seed << ": " << rep.failure;
+      EXPECT_TRUE(validate_sphere_embedding(S, m.F).ok());
+      EXPECT_EQ(S.size(), m.V.size());
+    }
+}
+
+TEST(Flatten, ParallelIsDeterministicAcrossThreadCounts) {
+  const TriMesh m = blob(4, 0.45, 2);
+  std::vector<Vec3> ref;
+  FlattenReport ref_rep;
+  for (int threads : {1, 2, 4}) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+    FlattenOptions o;
+    std::vector<Vec3> S;
+    FlattenReport rep;
+    ASSERT_TRUE(flatten_to_sphere(m, o, S, rep)) << rep.failure;
+    if (threads == 1) {
+      ref = S;
+      ref_rep = rep;
+    } else {
+      EXPECT_EQ(S, ref) << threads << " threads";
+      EXPECT_EQ(rep.iterations, ref_rep.iterations);
+    }
+  }
+}
+
+TEST(Flatten, SerialAndParallelBothValid) {
+  const TriMesh m = blob(4, 0.45, 3);
+  std::vector<Vec3> Ss, Sp;
+  FlattenReport rs, rp;
+  ASSERT_TRUE(flatten_to_sphere(m, serial_options(), Ss, rs)) << rs.failure;
+  ASSERT_TRUE(flatten_to_sphere(m, FlattenOptions{}, Sp, rp)) << rp.failure;
+  EXPECT_TRUE(validate_sphere_embedding(Ss, m.F).ok());
+  EXPECT_TRUE(validate_sphere_embedding(Sp, m.F).ok());
+  RecordProperty("max_distance", std::to_string(max_distance(Ss, Sp)));
+  std::printf("serial %lld moves, parallel %lld moves, max distance between embeddings %.4f\n",
+              static_cast<long long>(rs.iterations), static_cast<long long>(rp.iterations),
+              max_distance(Ss, Sp));
+}
