@@ -1,0 +1,429 @@
+// Paper 3.2: QEM edge-collapse simplification (Garland and Heckbert 1997) restricted to mesh edges.
+//
+// Structure: a dynamic halfedge mesh on flat arrays (halfedge h = 3f+i from F[f][i] to F[f][i+1], twin,
+// one outgoing halfedge and the degree per vertex); a collapse kills two faces, relinks four twins and
+// renames the removed vertex in its fan. Quadrics are the area-weighted face plane quadrics summed per
+// vertex. The queue is a binary min-heap of (cost, halfedge, stamp) with lazy deletion: every change of a
+// vertex gives it a fresh global stamp, and an entry is live while its stamp equals the larger stamp of
+// its edge's endpoints (ties broken by halfedge index, so runs are deterministic). A popped entry that
+// fails the checks is parked; the parked entries are re-queued when the heap runs dry, and the run ends
+// when a whole re-queue round yields no collapse.
+//
+// A collapse of edge (r -> k) into position p is accepted only if
+//   - link condition: the common neighbours of r and k are exactly the two opposite vertices;
+//   - degrees stay >= 3 (k's new degree deg r + deg k - 4, the opposite vertices lose one each);
+//   - (geometric mode) no face of the two fans turns by more than acos(kMinCos) and none gets a quality
+//     4 sqrt(3) area / sum(edge^2) below kMinQuality (needles and slivers);
+//   - at least max(min_vertices, target_vertices, 4) vertices remain.
+// The link condition keeps the mesh a closed, 2-manifold genus-0 simplicial surface at every step.
+// Placement: the quadric minimiser when the 3x3 system is well conditioned (|det A| > 1e-9 (tr A / 3)^3)
+// and lies within |ab| of the edge midpoint, else the best of the two endpoints and the midpoint.
+//
+// Error rule (paper's T_err over `window` collapses): after every block of `window` collapses the block's
+// start M' is compared with its end M'':
+//   MSE(M', M'') = (1 / |V(M')|) sum over vertices v of M' of d(v, M'')^2,
+// where d is 0 for a vertex untouched by the block and, for a vertex removed or moved in the block, the
+// exact distance from its M' position to the fan (incident faces) in M'' of the vertex that now
+// represents it (the end of its removed -> kept chain): an upper bound of the distance to M'' that
+// only looks at the changed region, so the cost is O(window * degree). When MSE > T_err the block is
+// undone (positions from the record, connectivity by vertex splits) and the result is M', the last
+// version before the variation became important; last_mse reports the failing block's figure.
+//
+// simplify_further adds a topology-only fallback: when the geometric checks leave no valid collapse, it
+// keeps collapsing with only the link and degree conditions (geometry does not matter on that path).
+// Every genus-0 closed triangulation except the tetrahedron has an edge satisfying the link condition
+// (Steinitz), so a tetrahedron is always reachable.
+#include "engine/simplify/simplify.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/core/error.hpp"
+#include "engine/core/halfedges.hpp"
+
+namespace mm {
+namespace {
+
+constexpr double kMinCos = 0.05;
+constexpr double kMinQuality = 0.02;
+
+// Q(x) = x^T A x + 2 b.x + c with A symmetric: a = (A00, A01, A02, A11, A12, A22).
+struct Quadric {
+  double a[6] = {0, 0, 0, 0, 0, 0};
+  double b[3] = {0, 0, 0};
+  double c = 0;
+
+  void add(const Quadric& q) {
+    for (int i = 0; i < 6; ++i) a[i] += q.a[i];
+    for (int i = 0; i < 3; ++i) b[i] += q.b[i];
+    c += q.c;
+  }
+  double eval(const Vec3& x) const {
+    const double ax = a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
+    const double ay = a[1] * x[0] + a[3] * x[1] + a[4] * x[2];
+    const double az = a[2] * x[0] + a[4] * x[1] + a[5] * x[2];
+    return x[0] * ax + x[1] * ay + x[2] * az + 2 * (b[0] * x[0] + b[1] * x[1] + b[2] * x[2]) + c;
+  }
+};
+
+Quadric plane_quadric(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
+  Vec3 n = (p1 - p0).cross(p2 - p0);
+  const double len = n.norm();
+  Quadric q;
+  if (len == 0) return q;
+  const double w = 0.5 * len;  // area weight
+  n /= len;
+  const double d = -n.dot(p0);
+  q.a[0] = w * n[0] * n[0], q.a[1] = w * n[0] * n[1], q.a[2] = w * n[0] * n[2];
+  q.a[3] = w * n[1] * n[1], q.a[4] = w * n[1] * n[2], q.a[5] = w * n[2] * n[2];
+  q.b[0] = w * n[0] * d, q.b[1] = w * n[1] * d, q.b[2] = w * n[2] * d;
+  q.c = w * d * d;
+  return q;
+}
+
+// Placement for an edge with endpoint positions pa, pb and summed quadric q; returns the cost.
+double place(const Quadric& q, const Vec3& pa, const Vec3& pb, Vec3& x) {
+  const double* a = q.a;
+  const double c00 = a[3] * a[5] - a[4] * a[4], c01 = a[2] * a[4] - a[1] * a[5],
+               c02 = a[1] * a[4] - a[2] * a[3];
+  const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+  const double tr = (a[0] + a[3] + a[5]) / 3;
+  if (std::abs(det) > 1e-9 * tr * tr * tr) {
+    const double c11 = a[0] * a[5] - a[2] * a[2], c12 = a[1] * a[2] - a[0] * a[4],
+                 c22 = a[0] * a[3] - a[1] * a[1];
+    const double* b = q.b;
+    const Vec3 s(-(c00 * b[0] + c01 * b[1] + c02 * b[2]) / det,
+                 -(c01 * b[0] + c11 * b[1] + c12 * b[2]) / det,
+                 -(c02 * b[0] + c12 * b[1] + c22 * b[2]) / det);
+    if ((s - 0.5 * (pa + pb)).squaredNorm() <= (pa - pb).squaredNorm()) {
+      x = s;
+      return std::max(q.eval(s), 0.0);
+    }
+  }
+  const Vec3 mid = 0.5 * (pa + pb);
+  const double ea = q.eval(pa), eb = q.eval(pb), em = q.eval(mid);
+  if (ea <= eb && ea <= em) {
+    x = pa;
+    return std::max(ea, 0.0);
+  }
+  x = eb <= em ? pb : mid;
+  return std::max(std::min(eb, em), 0.0);
+}
+
+double point_triangle_d2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Ericson, Real-Time Collision Detection 5.1.5.
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (ap - ab * (d1 / (d1 - d3))).squaredNorm();
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (ap - ac * (d2 / (d2 - d6))).squaredNorm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return (bp - (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))).squaredNorm();
+  const double den = 1 / (va + vb + vc);
+  return (ap - ab * (vb * den) - ac * (vc * den)).squaredNorm();
+}
+
+struct Entry {
+  double cost;
+  int32_t h;
+  uint32_t stamp;
+};
+struct EntryAfter {  // heap order: smallest cost first, then smallest halfedge
+  bool operator()(const Entry& x, const Entry& y) const {
+    return x.cost > y.cost || (x.cost == y.cost && x.h > y.h);
+  }
+};
+
+class Collapser {
+ public:
+  Collapser(SimplifyResult& s, const std::vector<Tri>& F) : s_(s), F_(F) {
+    const int32_t nv = static_cast<int32_t>(s.V.size());
+    const Halfedges he = build_halfedges(F_, nv);
+    twin_ = he.twin;
+    out_ = he.out;
+    deg_.assign(nv, 0);
+    Q_.assign(nv, Quadric{});
+    for (const Tri& t : F_) {
+      const Quadric q = plane_quadric(s.V[t[0]], s.V[t[1]], s.V[t[2]]);
+      for (int i = 0; i < 3; ++i) {
+        ++deg_[t[i]];
+        Q_[t[i]].add(q);
+      }
+    }
+    fdead_.assign(F_.size(), 0);
+    stamp_.assign(nv, 0);
+    mark_.assign(nv, 0);
+    removed_at_.assign(nv, -1);
+    for (int32_t i = 0; i < static_cast<int32_t>(s.record.size()); ++i) removed_at_[s.record.removed[i]] = i;
+    s.alive.assign(nv, 0);
+    alive_count_ = 0;
+    for (int32_t v = 0; v < nv; ++v)
+      if (out_[v] >= 0) s.alive[v] = 1, ++alive_count_;
+    CollapseRecord& rec = s.record;
+    for (auto* v : {&rec.removed, &rec.kept}) v->reserve(v->size() + alive_count_);
+    for (auto* v : {&rec.removed_pos, &rec.kept_before, &rec.kept_after}) v->reserve(v->size() + alive_count_);
+    rec.ring_offset.reserve(rec.ring_offset.size() + alive_count_);
+    rec.ring.reserve(rec.ring.size() + 8 * static_cast<size_t>(alive_count_));
+    heap_.reserve(2 * twin_.size());
+    for (int32_t h = 0; h < static_cast<int32_t>(twin_.size()); ++h)
+      if (h < twin_[h]) heap_.push_back(make_entry(h));
+    std::make_heap(heap_.begin(), heap_.end(), EntryAfter{});
+  }
+
+  // Runs collapses until a stop rule fires; returns why.
+  StopReason run(const SimplifyOptions& opt, bool topology_fallback) {
+    const int32_t floor = std::max({opt.min_vertices, opt.target_vertices, 4});
+    const bool rule = opt.use_error_rule && opt.window > 0;
+    size_t block_start = s_.record.size();
+    int32_t block_vertices = alive_count_;
+    bool geometric = true;
+    int32_t collapses_since_refill = 1;
+    while (alive_count_ > floor) {
+      if (heap_.empty()) {
+        if (collapses_since_refill == 0) {
+          if (!topology_fallback || !geometric) return StopReason::NoValidCollapse;
+          geometric = false;
+        }
+        refill();
+        collapses_since_refill = 0;
+        continue;
+      }
+      std::pop_heap(heap_.begin(), heap_.end(), EntryAfter{});
+      const Entry e = heap_.back();
+      heap_.pop_back();
+      if (!live(e)) continue;
+      if (!try_collapse(e.h, geometric)) {
+        parked_.push_back(e);
+        continue;
+      }
+      ++collapses_since_refill;
+      if (rule && static_cast<int32_t>(s_.record.size() - block_start) == opt.window) {
+        s_.last_mse = block_mse(block_start, block_vertices);
+        if (s_.last_mse > opt.max_error) {
+          undo_block(block_start);
+          return StopReason::ErrorThreshold;
+        }
+        block_start = s_.record.size();
+        block_vertices = alive_count_;
+      }
+    }
+    return alive_count_ > std::max(opt.target_vertices, 4) ? StopReason::NoValidCollapse
+                                                           : StopReason::TargetReached;
+  }
+
+  // Writes the live faces (in face order) and the vertex count into the result.
+  void finish() {
+    s_.F.clear();
+    for (size_t f = 0; f < F_.size(); ++f)
+      if (!fdead_[f]) s_.F.push_back(F_[f]);
+    s_.vertices = alive_count_;
+  }
+
+ private:
+  int32_t from(int32_t h) const { return F_[h / 3][h % 3]; }
+  int32_t to(int32_t h) const { return F_[h / 3][h % 3 == 2 ? 0 : h % 3 + 1]; }
+  static int32_t next(int32_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
+  static int32_t prev(int32_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
+  int32_t ccw(int32_t h) const { return twin_[prev(h)]; }
+
+  Entry make_entry(int32_t h) {
+    const int32_t a = from(h), b = to(h);
+    Quadric q = Q_[a];
+    q.add(Q_[b]);
+    Vec3 x;
+    return {place(q, s_.V[a], s_.V[b], x), h, std::max(stamp_[a], stamp_[b])};
+  }
+
+  bool live(const Entry& e) const {
+    return !fdead_[e.h / 3] && e.stamp == std::max(stamp_[from(e.h)], stamp_[to(e.h)]);
+  }
+
+  void refill() {
+    for (const Entry& e : parked_)
+      if (live(e)) heap_.push_back(e);
+    parked_.clear();
+    std::make_heap(heap_.begin(), heap_.end(), EntryAfter{});
+  }
+
+  bool link_ok(int32_t h) {
+    const int32_t r = from(h), k = to(h), g = twin_[h];
+    if (deg_[r] + deg_[k] - 4 < 3) return false;
+    if (deg_[to(next(h))] <= 3 || deg_[to(next(g))] <= 3) return false;
+    ++tick_;
+    int32_t x = g;
+    do {
+      mark_[to(x)] = tick_;
+      x = ccw(x);
+    } while (x != g);
+    x = ccw(ccw(h));
+    for (int32_t i = 3; i < deg_[r]; ++i, x = ccw(x))
+      if (mark_[to(x)] == tick_) return false;
+    return true;
+  }
+
+  // Faces of the fan of v = from(first), count of them, moved from v to p: no flip, no needle.
+  bool fan_ok(int32_t first, int32_t count, const Vec3& p) const {
+    const Vec3& v = s_.V[from(first)];
+    int32_t x = first;
+    for (int32_t i = 0; i < count; ++i, x = ccw(x)) {
+      const Vec3& a = s_.V[to(x)];
+      const Vec3& b = s_.V[to(next(x))];
+      const Vec3 n0 = (a - v).cross(b - v), n1 = (a - p).cross(b - p);
+      const double l1 = n1.norm();
+      if (n0.dot(n1) <= kMinCos * n0.norm() * l1) return false;
+      const double e2 = (a - p).squaredNorm() + (b - p).squaredNorm() + (a - b).squaredNorm();
+      if (2 * std::sqrt(3.0) * l1 < kMinQuality * e2) return false;
+    }
+    return true;
+  }
+
+  bool try_collapse(int32_t h, bool geometric) {
+    if (!link_ok(h)) return false;
+    int32_t r = from(h), k = to(h);
+    Quadric q = Q_[r];
+    q.add(Q_[k]);
+    Vec3 p;
+    place(q, s_.V[r], s_.V[k], p);
+    if (p == s_.V[r]) {  // keep the vertex that does not move
+      h = twin_[h];
+      std::swap(r, k);
+    }
+    const int32_t g = twin_[h];
+    if (geometric && (!fan_ok(ccw(h), deg_[r] - 2, p) || !fan_ok(ccw(g), deg_[k] - 2, p)))
+      return false;
+    collapse(h, p);
+    Q_[k] = q;
+    return true;
+  }
+
+  void collapse(int32_t h, const Vec3& p) {
+    const int32_t r = from(h), k = to(h), g = twin_[h];
+    const int32_t y1 = to(next(h)), yj = to(next(g));
+    CollapseRecord& rec = s_.record;
+    rec.removed.push_back(r);
+    rec.kept.push_back(k);
+    rec.removed_pos.push_back(s_.V[r]);
+    rec.kept_before.push_back(s_.V[k]);
+    rec.kept_after.push_back(p);
+    int32_t x = h;
+    do {
+      rec.ring.push_back(to(x));
+      F_[x / 3][x % 3] = k;
+      x = ccw(x);
+    } while (x != h);
+    rec.ring_offset.push_back(static_cast<int32_t>(rec.ring.size()));
+
+    const int32_t t1 = twin_[next(h)], t2 = twin_[prev(h)];  // y1 -> k, now k -> y1
+    const int32_t t3 = twin_[next(g)], t4 = twin_[prev(g)];  // yj -> k, k -> yj
+    twin_[t1] = t2, twin_[t2] = t1;
+    twin_[t3] = t4, twin_[t4] = t3;
+    out_[k] = t2, out_[y1] = t1, out_[yj] = t3, out_[r] = -1;
+    deg_[k] += deg_[r] - 4, --deg_[y1], --deg_[yj];
+    fdead_[h / 3] = fdead_[g / 3] = 1;
+    s_.V[k] = p;
+    s_.alive[r] = 0;
+    removed_at_[r] = static_cast<int32_t>(rec.size()) - 1;
+    --alive_count_;
+
+    stamp_[k] = ++clock_;
+    x = out_[k];
+    do {
+      heap_.push_back(make_entry(x));
+      std::push_heap(heap_.begin(), heap_.end(), EntryAfter{});
+      x = ccw(x);
+    } while (x != out_[k]);
+  }
+
+  double block_mse(size_t begin, int32_t block_vertices) {
+    const CollapseRecord& rec = s_.record;
+    ++tick_;
+    double sum = 0;
+    for (size_t j = begin; j < rec.size(); ++j)
+      for (int side = 0; side < 2; ++side) {
+        const int32_t v = side ? rec.kept[j] : rec.removed[j];
+        if (mark_[v] == tick_) continue;
+        mark_[v] = tick_;
+        const Vec3& pos = side ? rec.kept_before[j] : rec.removed_pos[j];
+        int32_t rep = v;
+        while (!s_.alive[rep]) rep = rec.kept[removed_at_[rep]];
+        double best = INFINITY;
+        int32_t x = out_[rep];
+        do {
+          best = std::min(best, point_triangle_d2(pos, s_.V[rep], s_.V[to(x)], s_.V[to(next(x))]));
+          x = ccw(x);
+        } while (x != out_[rep]);
+        sum += best;
+      }
+    return sum / block_vertices;
+  }
+
+  // Undoes the collapses from `begin` on: positions from the record, faces by vertex splits.
+  void undo_block(size_t begin) {
+    finish();
+    s_.F = replay_splits(s_, begin);
+    CollapseRecord& rec = s_.record;
+    for (size_t j = rec.size(); j-- > begin;) {
+      s_.V[rec.kept[j]] = rec.kept_before[j];
+      s_.V[rec.removed[j]] = rec.removed_pos[j];
+      s_.alive[rec.removed[j]] = 1;
+      ++alive_count_;
+    }
+    rec.removed.resize(begin), rec.kept.resize(begin);
+    rec.removed_pos.resize(begin), rec.kept_before.resize(begin), rec.kept_after.resize(begin);
+    rec.ring.resize(rec.ring_offset[begin]);
+    rec.ring_offset.resize(begin + 1);
+  }
+
+  SimplifyResult& s_;
+  std::vector<Tri> F_;
+  std::vector<int32_t> twin_, out_, deg_, removed_at_;
+  std::vector<uint8_t> fdead_;
+  std::vector<Quadric> Q_;
+  std::vector<uint32_t> stamp_, mark_;
+  uint32_t clock_ = 0, tick_ = 0;
+  int32_t alive_count_ = 0;
+  std::vector<Entry> heap_, parked_;
+};
+
+void run(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& opt, bool fallback) {
+  Collapser c(s, F);
+  s.stop = c.run(opt, fallback);
+  if (s.stop != StopReason::ErrorThreshold) c.finish();
+  s.vertices = 0;
+  for (uint8_t a : s.alive) s.vertices += a;
+}
+
+}  // namespace
+
+SimplifyResult simplify(const TriMesh& mesh, const SimplifyOptions& opt) {
+  if (mesh.F.size() < 4) throw Error("simplify: mesh has fewer than 4 faces");
+  SimplifyResult s;
+  s.V = mesh.V;
+  run(s, mesh.F, opt, false);
+  return s;
+}
+
+void simplify_further(SimplifyResult& s, const SimplifyOptions& opt) {
+  const std::vector<Tri> F = s.F;
+  run(s, F, opt, true);
+}
+
+const char* to_string(StopReason r) {
+  switch (r) {
+    case StopReason::TargetReached: return "target reached";
+    case StopReason::ErrorThreshold: return "error threshold";
+    case StopReason::NoValidCollapse: return "no valid collapse";
+  }
+  return "?";
+}
+
+}  // namespace mm

@@ -1,0 +1,175 @@
+// Paper 3.2 QEM simplification: topology kept at every target, the collapse record replays back to the
+// exact input face set, the ring convention of CollapseRecord, the T_err stopping rule, determinism,
+// simplify_further down to a tetrahedron, and compact.
+#include <gtest/gtest.h>
+
+#include "engine/core/error.hpp"
+#include "engine/simplify/normalize.hpp"
+#include "engine/simplify/simplify.hpp"
+#include "tests/simplify_util.hpp"
+
+using namespace mm;
+
+namespace {
+
+TriMesh normalized_blob(int levels) {
+  TriMesh m = test::make_blob(levels);
+  apply_pose(pca_pose(m.V, m.F), m.V);
+  return m;
+}
+
+void expect_valid(const SimplifyResult& s, int32_t vertices) {
+  const test::Topology t = test::topology(s.V, s.F);
+  EXPECT_TRUE(t.closed_manifold);
+  EXPECT_EQ(t.euler, 2);
+  EXPECT_EQ(t.vertices, vertices);
+  EXPECT_EQ(s.vertices, vertices);
+  EXPECT_EQ(static_cast<int64_t>(s.F.size()), 2 * vertices - 4);
+  EXPECT_GT(t.min_quality, 1e-3);
+}
+
+// Faces around r in F, as the CCW ring starting at k, or empty if r's faces do not form one fan.
+std::vector<int32_t> ring_of(const std::vector<Tri>& F, int32_t r, int32_t k) {
+  std::vector<std::pair<int32_t, int32_t>> fan;  // (a, b) for face (r, a, b)
+  for (const Tri& t : F)
+    for (int i = 0; i < 3; ++i)
+      if (t[i] == r) fan.push_back({t[(i + 1) % 3], t[(i + 2) % 3]});
+  std::vector<int32_t> ring{k};
+  while (ring.size() < fan.size()) {
+    auto it = std::find_if(fan.begin(), fan.end(), [&](auto& e) { return e.first == ring.back(); });
+    if (it == fan.end()) return {};
+    ring.push_back(it->second);
+  }
+  auto last = std::find_if(fan.begin(), fan.end(), [&](auto& e) { return e.first == ring.back(); });
+  if (last == fan.end() || last->second != k) return {};
+  return ring;
+}
+
+SimplifyOptions to_count(int32_t n) {
+  SimplifyOptions o;
+  o.target_vertices = n;
+  o.use_error_rule = false;
+  return o;
+}
+
+}  // namespace
+
+TEST(Simplify, TopologyKeptAtTargets) {
+  const TriMesh m = normalized_blob(5);
+  for (int32_t n : {2000, 500}) {
+    const SimplifyResult s = simplify(m, to_count(n));
+    EXPECT_EQ(s.stop, StopReason::TargetReached);
+    expect_valid(s, n);
+    EXPECT_EQ(static_cast<int32_t>(s.record.size()), m.num_vertices() - n);
+  }
+}
+
+TEST(Simplify, ReplayRestoresInputFacesAndRingsMatch) {
+  const TriMesh m = normalized_blob(4);
+  const SimplifyResult s = simplify(m, to_count(300));
+  const CollapseRecord& rec = s.record;
+  ASSERT_EQ(rec.ring_offset.size(), rec.size() + 1);
+  EXPECT_EQ(test::canonical(replay_splits(s)), test::canonical(m.F));
+  // The state before collapse i is replay_splits(s, i): there, r's fan is the recorded ring.
+  for (size_t i = 0; i < rec.size(); i += rec.size() / 23) {
+    const std::vector<Tri> F = replay_splits(s, i);
+    EXPECT_EQ(F.size(), s.F.size() + 2 * (rec.size() - i));
+    const std::vector<int32_t> want(rec.ring.begin() + rec.ring_offset[i], rec.ring.begin() + rec.ring_offset[i + 1]);
+    EXPECT_EQ(ring_of(F, rec.removed[i], rec.kept[i]), want) << "collapse " << i;
+  }
+  // Positions replay back too.
+  std::vector<Vec3> V = s.V;
+  for (size_t i = rec.size(); i-- > 0;) {
+    EXPECT_EQ(V[rec.kept[i]], rec.kept_after[i]);
+    V[rec.kept[i]] = rec.kept_before[i];
+    V[rec.removed[i]] = rec.removed_pos[i];
+  }
+  EXPECT_EQ(V, m.V);
+}
+
+TEST(Simplify, ErrorRuleStopsAtABlockBoundary) {
+  const TriMesh m = normalized_blob(5);
+  SimplifyOptions o;  // window 100; T_err lower than the paper's: the smooth blob stays below 0.0025
+  o.max_error = 1e-6;
+  const SimplifyResult s = simplify(m, o);
+  EXPECT_EQ(s.stop, StopReason::ErrorThreshold);
+  EXPECT_GT(s.last_mse, o.max_error);
+  EXPECT_EQ(s.record.size() % o.window, 0u);
+  EXPECT_GT(s.vertices, 4);
+  expect_valid(s, s.vertices);
+  // The result is M', the version a plain count target reaches.
+  const SimplifyResult t = simplify(m, to_count(s.vertices));
+  EXPECT_EQ(test::canonical(t.F), test::canonical(s.F));
+  EXPECT_EQ(t.V, s.V);
+  EXPECT_EQ(t.record.ring, s.record.ring);
+  EXPECT_EQ(test::canonical(replay_splits(s)), test::canonical(m.F));
+  // A looser threshold goes further; a count target above the rule's stop wins.
+  o.max_error = 1e-5;
+  EXPECT_LT(simplify(m, o).vertices, s.vertices);
+  o.target_vertices = s.vertices + 350;
+  const SimplifyResult u = simplify(m, o);
+  EXPECT_EQ(u.stop, StopReason::TargetReached);
+  EXPECT_EQ(u.vertices, s.vertices + 350);
+  std::printf("blob %d V: error rule stops at %d vertices (block MSE %.3g)\n", m.num_vertices(), s.vertices,
+              s.last_mse);
+}
+
+TEST(Simplify, Deterministic) {
+  const TriMesh m = normalized_blob(4);
+  const SimplifyResult a = simplify(m, to_count(400)), b = simplify(m, to_count(400));
+  EXPECT_EQ(a.F, b.F);
+  EXPECT_EQ(a.V, b.V);
+  EXPECT_EQ(a.record.removed, b.record.removed);
+  EXPECT_EQ(a.record.ring, b.record.ring);
+}
+
+TEST(Simplify, FurtherReachesTetrahedron) {
+  const TriMesh m = normalized_blob(4);
+  SimplifyResult s = simplify(m, to_count(600));
+  simplify_further(s, to_count(4));
+  EXPECT_EQ(s.stop, StopReason::TargetReached);
+  expect_valid(s, 4);
+  EXPECT_EQ(test::canonical(replay_splits(s)), test::canonical(m.F));
+  std::vector<int32_t> to_input;
+  const TriMesh c = compact(s, to_input);
+  ASSERT_EQ(c.num_vertices(), 4);
+  for (int32_t i = 0; i < 4; ++i) {
+    EXPECT_TRUE(s.alive[to_input[i]]);
+    EXPECT_EQ(c.V[i], s.V[to_input[i]]);
+  }
+}
+
+TEST(Simplify, FurtherFallbackOnCollapsedGeometry) {
+  // All positions equal: every face normal is zero, so every collapse fails the geometric checks and only
+  // the topology-only fallback of simplify_further gets through.
+  TriMesh m = test::make_blob(3);
+  for (Vec3& p : m.V) p = Vec3(0.5, 0.5, 0.5);
+  SimplifyResult s = simplify(m, to_count(4));
+  EXPECT_EQ(s.stop, StopReason::NoValidCollapse);
+  EXPECT_EQ(s.vertices, m.num_vertices());
+  simplify_further(s, to_count(4));
+  EXPECT_EQ(s.stop, StopReason::TargetReached);
+  EXPECT_EQ(s.vertices, 4);
+  EXPECT_EQ(s.F.size(), 4u);
+  EXPECT_EQ(test::canonical(replay_splits(s)), test::canonical(m.F));
+}
+
+TEST(Simplify, ReplayRejectsMismatchedRecord) {
+  const TriMesh m = normalized_blob(2);
+  SimplifyResult s = simplify(m, to_count(50));
+  s.F = m.F;
+  EXPECT_THROW(replay_splits(s), Error);
+  EXPECT_THROW(replay_splits(s, s.record.size() + 1), Error);
+}
+
+TEST(Simplify, TopologyCheckerCatchesDefects) {
+  // Two tetrahedra sharing vertex 0: every edge has two faces, but vertex 0 has two fans.
+  const std::vector<Vec3> V = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}};
+  std::vector<Tri> F = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}, {0, 4, 5}, {0, 6, 4}, {0, 5, 6}, {4, 6, 5}};
+  EXPECT_FALSE(test::topology(V, F).closed_manifold);
+  F.resize(4);
+  EXPECT_TRUE(test::topology(V, F).closed_manifold);
+  EXPECT_EQ(test::topology(V, F).euler, 2);
+  F.pop_back();
+  EXPECT_FALSE(test::topology(V, F).closed_manifold);
+}
