@@ -1,0 +1,121 @@
+// Sampled Hausdorff distance (see hausdorff.hpp): serial reference loop and TBB loop over the same
+// per-point computation, then a serial reduction in point order.
+#include "engine/check/hausdorff.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "engine/check/closest_point.hpp"
+#include "engine/core/error.hpp"
+
+namespace mm {
+namespace {
+
+uint64_t mix(uint64_t x) {  // splitmix64 finalizer
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+double unit(uint64_t x) { return static_cast<double>(mix(x) >> 11) * 0x1p-53; }  // [0, 1)
+
+void check_indices(const TriMesh& M, const char* which) {
+  const int32_t n = M.num_vertices();
+  for (size_t f = 0; f < M.F.size(); ++f)
+    for (int32_t v : M.F[f])
+      if (v < 0 || v >= n)
+        throw Error(std::string("hausdorff: mesh ") + which + " face " + std::to_string(f) +
+                    " has vertex index " + std::to_string(v) + " out of range");
+}
+
+// Point i of A: area samples first (i < samples), then the vertices.
+struct PointsOn {
+  const TriMesh& A;
+  std::vector<double> cdf;  // prefix sums of face areas
+  int64_t samples;
+  uint64_t seed;
+
+  Vec3 operator()(int64_t i) const {
+    if (i >= samples) return A.V[i - samples];
+    const uint64_t key = seed * 0x9e3779b97f4a7c15ULL + 3 * static_cast<uint64_t>(i);
+    const double target = unit(key) * cdf.back();
+    const size_t f = std::min<size_t>(std::upper_bound(cdf.begin(), cdf.end(), target) - cdf.begin(),
+                                      cdf.size() - 1);
+    const double r = std::sqrt(unit(key + 1)), s = unit(key + 2);
+    const Tri& t = A.F[f];
+    return (1 - r) * A.V[t[0]] + (r * (1 - s)) * A.V[t[1]] + (r * s) * A.V[t[2]];
+  }
+};
+
+}  // namespace
+
+OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt,
+                                     const Exec& exec) {
+  check_indices(A, "A");
+  check_indices(B, "B");
+  if (B.F.empty()) throw Error("hausdorff: mesh B has no faces");
+  PointsOn pts{A, {}, 0, opt.seed};
+  pts.cdf.reserve(A.F.size());
+  double total = 0.0;
+  for (const Tri& t : A.F) {
+    total += 0.5 * (A.V[t[1]] - A.V[t[0]]).cross(A.V[t[2]] - A.V[t[0]]).norm();
+    pts.cdf.push_back(total);
+  }
+  pts.samples = total > 0 ? opt.samples : 0;
+
+  const ClosestPointBvh bvh(B.V, B.F);
+  const int64_t count = pts.samples + A.num_vertices();
+  std::vector<double> dist(count);
+  auto run = [&](int64_t lo, int64_t hi) {
+    for (int64_t i = lo; i < hi; ++i) dist[i] = std::sqrt(bvh.closest(pts(i)).distance2);
+  };
+  if (exec.serial) {
+    run(0, count);
+  } else {
+    tbb::task_arena arena(exec.threads > 0 ? exec.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int64_t>(0, count, 256),
+                        [&](const tbb::blocked_range<int64_t>& r) { run(r.begin(), r.end()); });
+    });
+  }
+
+  OneSidedDistance out;
+  out.points = count;
+  double sum = 0.0;
+  int64_t worst = -1;
+  for (int64_t i = 0; i < count; ++i) {
+    sum += dist[i];
+    if (worst < 0 || dist[i] > dist[worst]) worst = i;
+  }
+  if (count > 0) {
+    out.max = dist[worst];
+    out.mean = sum / static_cast<double>(count);
+    out.worst = pts(worst);
+  }
+  return out;
+}
+
+HausdorffDistance hausdorff(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt, const Exec& exec) {
+  HausdorffDistance h;
+  h.a_to_b = hausdorff_one_sided(A, B, opt, exec);
+  h.b_to_a = hausdorff_one_sided(B, A, opt, exec);
+  h.max = std::max(h.a_to_b.max, h.b_to_a.max);
+  const int64_t n = h.a_to_b.points + h.b_to_a.points;
+  if (n > 0)
+    h.mean = (h.a_to_b.mean * static_cast<double>(h.a_to_b.points) +
+              h.b_to_a.mean * static_cast<double>(h.b_to_a.points)) / static_cast<double>(n);
+  return h;
+}
+
+double hausdorff_relative(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt, const Exec& exec) {
+  const double diag = bbox_diagonal(A.V);
+  if (!(diag > 0)) throw Error("hausdorff_relative: mesh A has a zero bounding-box diagonal");
+  return hausdorff(A, B, opt, exec).max / diag;
+}
+
+}  // namespace mm
