@@ -1,0 +1,63 @@
+// Paper 3.4: mesh warping of both spherical embeddings so that every feature pair meets at one point.
+// Entry point warp_embeddings(): (1) unless opt.align is false, rotates the source sphere onto the target
+// by the pairs (Kabsch, engine/warp/align.hpp); (2) fixes each pair's goal m = snap_to_sphere(s + t),
+// the normalized midpoint (the paper's "middle position"); (3) in K = opt.steps steps, moves the
+// controls of each mesh the fraction 1/(steps left) of their remaining great-circle arc toward m, fits
+// the RBF field of eq. (2)-(5) to these control displacements (engine/warp/rbf_fit.hpp), displaces every
+// vertex by it and projects back onto the sphere (kernels/rbf.hpp); (4) snaps each pair to m exactly.
+//
+// Invariant: after every accepted step, and at the end, both embeddings are valid
+// (validate_sphere_embedding, exact predicates). A step that folds a mesh over is reverted and the step
+// halved (the number of steps left doubles), at most opt.max_retries times per mesh; past that mm::Error
+// is thrown naming the mesh, the step and the flipped count. On return each pair's two sphere points are
+// identical doubles. The two meshes are warped independently (they share only the goals m).
+#pragma once
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/core/exec.hpp"
+#include "engine/core/mesh.hpp"
+#include "engine/warp/align.hpp"
+#include "engine/warp/features.hpp"
+
+namespace mm {
+
+struct WarpOptions {
+  // Support radius r of the CTPS C2a basis, as a chord length on the unit sphere (0 < r; r >= 2 reaches
+  // the whole sphere). Default from bench/... measurements (see README of the module in warp.cpp).
+  double radius = 1.5;
+  int32_t steps = 20;        // K, the paper's 10..100
+  int32_t max_retries = 10;  // step halvings allowed per mesh before giving up
+  bool align = true;         // Kabsch rotation of the source sphere first
+  Exec exec;
+};
+
+struct MeshWarpReport {
+  int32_t steps = 0;    // accepted steps
+  int32_t retries = 0;  // rejected (folded) steps, each followed by a halving
+  std::vector<double> step_max_displacement;  // per accepted step, largest vertex move (chord)
+  nlohmann::json to_json() const;
+};
+
+struct WarpReport {
+  AlignReport align;
+  MeshWarpReport source, target;
+  int32_t pairs = 0;
+  double radius = 0.0;
+  double max_residual = 0.0;  // largest |s - t| over the pairs before the final snap
+  double seconds = 0.0;
+  std::vector<std::string> warnings;  // controls nearly at one sphere point
+  nlohmann::json to_json() const;
+};
+
+// Warps the valid embeddings S_src (faces F_src) and S_tgt (faces F_tgt) in place. Pairs index vertices
+// of each side. Throws mm::InputError for bad pairs or options (index out of range, a vertex in two pairs,
+// steps outside 1..1000, radius <= 0, invalid input embeddings, antipodal pair), mm::Error if validity
+// cannot be kept.
+WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src, std::vector<Vec3>& S_tgt,
+                           const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
+                           const WarpOptions& opt);
+
+}  // namespace mm
