@@ -1,0 +1,104 @@
+// Writers: write -> read gives bitwise the same positions and the same faces (OBJ through the shortest
+// round-trip decimal form, PLY through raw doubles); writes are atomic (no temporary left behind, nothing
+// created on failure).
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "tests/test_io_util.hpp"
+
+using namespace mm;
+using namespace mm::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Positions of every kind: ordinary, huge, tiny, subnormal, signed zeros, integers, infinities.
+TriMesh awkward_mesh(int nv, int nf, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_int_distribution<int> e(-1074, 1023), kind(0, 7), pick(0, nv - 1);
+  TriMesh m;
+  for (int i = 0; i < nv; ++i) {
+    Vec3 v;
+    for (int k = 0; k < 3; ++k) {
+      switch (kind(rng)) {
+        case 0: v[k] = std::ldexp(u(rng), e(rng)); break;
+        case 1: v[k] = std::nextafter(0.0, u(rng)); break;
+        case 2: v[k] = u(rng) < 0 ? -0.0 : 0.0; break;
+        case 3: v[k] = std::round(u(rng) * 1e6); break;
+        case 4: v[k] = u(rng) < 0 ? -INFINITY : INFINITY; break;
+        default: v[k] = u(rng) * 1000; break;
+      }
+    }
+    m.V.push_back(v);
+  }
+  for (int f = 0; f < nf; ++f) m.F.push_back({pick(rng), pick(rng), pick(rng)});
+  return m;
+}
+
+void expect_bitwise(const TriMesh& a, const TriMesh& b) {
+  ASSERT_EQ(a.V.size(), b.V.size());
+  ASSERT_EQ(a.F, b.F);
+  for (size_t i = 0; i < a.V.size(); ++i)
+    ASSERT_EQ(std::memcmp(a.V[i].data(), b.V[i].data(), 3 * sizeof(double)), 0)
+        << "vertex " << i << ": " << a.V[i].transpose() << " vs " << b.V[i].transpose();
+}
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("mm_io_rt_" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+  std::vector<std::string> files() const {
+    std::vector<std::string> names;
+    for (const auto& f : fs::directory_iterator(path)) names.push_back(f.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+};
+
+}  // namespace
+
+TEST(WriteMesh, ObjAndPlyRoundTripBitwise) {
+  TempDir dir;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const TriMesh m = awkward_mesh(2000, 3000, seed);
+    for (const char* ext : {"obj", "ply", "PLY"}) {
+      const std::string path = (dir.path / (std::string("m.") + ext)).string();
+      write_mesh(path, m);
+      expect_bitwise(m, read_mesh(path));
+    }
+  }
+  EXPECT_EQ(dir.files(), (std::vector<std::string>{"m.PLY", "m.obj", "m.ply"}));
+}
+
+TEST(WriteMesh, NanStaysNan) {
+  TempDir dir;
+  TriMesh m;
+  m.V = {Vec3(NAN, 1, 2), Vec3(0, -NAN, 0), Vec3(0, 0, 1)};
+  m.F = {{0, 1, 2}};
+  for (const char* name : {"n.obj", "n.ply"}) {
+    write_mesh((dir.path / name).string(), m);
+    const TriMesh r = read_mesh((dir.path / name).string());
+    EXPECT_TRUE(std::isnan(r.V[0][0]) && std::isnan(r.V[1][1])) << name;
+    EXPECT_EQ(r.V[2], m.V[2]);
+  }
+}
+
+TEST(WriteMesh, OverwritesAndFailsCleanly) {
+  TempDir dir;
+  const TriMesh a = awkward_mesh(10, 5, 7), b = awkward_mesh(20, 9, 8);
+  const std::string path = (dir.path / "x.obj").string();
+  write_mesh(path, a);
+  write_mesh(path, b);
+  expect_bitwise(b, read_mesh(path));
+  EXPECT_THROW(write_mesh((dir.path / "missing" / "y.obj").string(), a), Error);
+  EXPECT_THROW(write_mesh((dir.path / "y.stl").string(), a), Error);
+  EXPECT_THROW(write_mesh((dir.path / "noext").string(), a), Error);
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"x.obj"});
+  try {
+    write_mesh((dir.path / "y.off").string(), a);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("y.off"), std::string::npos) << e.what();
+  }
+}
