@@ -3,10 +3,14 @@
 // Structure: a dynamic halfedge mesh on flat arrays (halfedge h = 3f+i from F[f][i] to F[f][i+1], twin,
 // one outgoing halfedge and the degree per vertex); a collapse kills two faces, relinks four twins and
 // renames the removed vertex in its fan. Quadrics are the area-weighted face plane quadrics summed per
-// vertex. The queue is a binary min-heap of (cost, halfedge, stamp) with lazy deletion: every change of a
-// vertex gives it a fresh global stamp, and an entry is live while its stamp equals the larger stamp of
-// its edge's endpoints (ties broken by halfedge index, so runs are deterministic). A popped entry that
-// fails the checks is parked; the parked entries are re-queued when the heap runs dry, and the run ends
+// vertex. The queue is a binary min-heap of 64-bit keys (float cost bits << 32 | halfedge; cost ties break
+// by halfedge index, so runs are deterministic) with lazy deletion and lazy re-keying. Each halfedge has a
+// slot: `cost`, the edge's current cost if h is the edge's canonical halfedge (else none), and `queued`,
+// the key of its one live heap entry (else none). Entries are versioned by that key: a popped entry whose
+// key differs from `queued` is superseded. A re-costed edge is pushed only when its cost drops below its
+// queued key; when it grew, the old entry stays and is re-pushed with the current cost when popped. A
+// popped live entry that fails the checks is parked; the parked entries are re-queued when the heap runs
+// dry, and the run ends
 // when a whole re-queue round yields no collapse.
 //
 // A collapse of edge (r -> k) into position p is accepted only if
@@ -36,10 +40,13 @@
 #include "engine/simplify/simplify.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
+#include <cstring>
+#include <functional>
+#include <string>
 
 #include "engine/core/error.hpp"
-#include "engine/core/halfedges.hpp"
 
 namespace mm {
 namespace {
@@ -132,24 +139,47 @@ double point_triangle_d2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
   return (ap - ab * (vb * den) - ac * (vc * den)).squaredNorm();
 }
 
-struct Entry {
-  double cost;
-  int32_t h;
-  uint32_t stamp;
-};
-struct EntryAfter {  // heap order: smallest cost first, then smallest halfedge
-  bool operator()(const Entry& x, const Entry& y) const {
-    return x.cost > y.cost || (x.cost == y.cost && x.h > y.h);
-  }
-};
+constexpr uint32_t kNoEntry = 0xffffffffu;  // a NaN pattern, never a cost
+
+uint32_t cost_bits(double cost) {
+  const float c = std::isfinite(cost) ? static_cast<float>(cost) : FLT_MAX;  // cost >= 0
+  uint32_t b;
+  std::memcpy(&b, &c, 4);
+  return b;
+}
+
+// Twins of the halfedges of a closed, consistently oriented mesh (the input is validated).
+std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
+  const int32_t nh = static_cast<int32_t>(3 * F.size());
+  std::vector<int32_t> start(nv + 1, 0), out_h(nh), out_to(nh), twin(nh, -1);
+  for (const Tri& t : F)
+    for (int i = 0; i < 3; ++i) ++start[t[i] + 1];
+  for (int32_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<int32_t> fill(start.begin(), start.end() - 1);
+  for (int32_t f = 0; f < static_cast<int32_t>(F.size()); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int32_t k = fill[F[f][i]]++;
+      out_h[k] = 3 * f + i;
+      out_to[k] = F[f][i == 2 ? 0 : i + 1];
+    }
+  for (int32_t a = 0; a < nv; ++a)
+    for (int32_t k = start[a]; k < start[a + 1]; ++k) {
+      const int32_t b = out_to[k];
+      for (int32_t m = start[b]; m < start[b + 1]; ++m)
+        if (out_to[m] == a) twin[out_h[k]] = out_h[m];
+    }
+  for (int32_t h = 0; h < nh; ++h)
+    if (twin[h] < 0) throw Error("simplify: the mesh is not closed (halfedge " + std::to_string(h) + ")");
+  return twin;
+}
 
 class Collapser {
  public:
   Collapser(SimplifyResult& s, const std::vector<Tri>& F) : s_(s), F_(F) {
     const int32_t nv = static_cast<int32_t>(s.V.size());
-    const Halfedges he = build_halfedges(F_, nv);
-    twin_ = he.twin;
-    out_ = he.out;
+    twin_ = build_twins(F_, nv);
+    out_.assign(nv, -1);
+    for (int32_t h = 0; h < static_cast<int32_t>(twin_.size()); ++h) out_[from(h)] = h;
     deg_.assign(nv, 0);
     Q_.assign(nv, Quadric{});
     for (const Tri& t : F_) {
@@ -160,7 +190,7 @@ class Collapser {
       }
     }
     fdead_.assign(F_.size(), 0);
-    stamp_.assign(nv, 0);
+    slot_.assign(twin_.size(), Slot{});
     mark_.assign(nv, 0);
     removed_at_.assign(nv, -1);
     for (int32_t i = 0; i < static_cast<int32_t>(s.record.size()); ++i) removed_at_[s.record.removed[i]] = i;
@@ -175,8 +205,12 @@ class Collapser {
     rec.ring.reserve(rec.ring.size() + 8 * static_cast<size_t>(alive_count_));
     heap_.reserve(2 * twin_.size());
     for (int32_t h = 0; h < static_cast<int32_t>(twin_.size()); ++h)
-      if (h < twin_[h]) heap_.push_back(make_entry(h));
-    std::make_heap(heap_.begin(), heap_.end(), EntryAfter{});
+      if (h < twin_[h]) {
+        const uint32_t c = cost_of(h);
+        slot_[h] = {c, c};
+        heap_.push_back(key(c, h));
+      }
+    std::make_heap(heap_.begin(), heap_.end(), std::greater<>{});
   }
 
   // Runs collapses until a stop rule fires; returns why.
@@ -197,11 +231,20 @@ class Collapser {
         collapses_since_refill = 0;
         continue;
       }
-      std::pop_heap(heap_.begin(), heap_.end(), EntryAfter{});
-      const Entry e = heap_.back();
+      std::pop_heap(heap_.begin(), heap_.end(), std::greater<>{});
+      const uint64_t e = heap_.back();
       heap_.pop_back();
-      if (!live(e)) continue;
-      if (!try_collapse(e.h, geometric)) {
+      const int32_t h = static_cast<int32_t>(e & 0xffffffffu);
+      const uint32_t c = static_cast<uint32_t>(e >> 32);
+      Slot& sl = slot_[h];
+      if (sl.queued != c) continue;  // superseded
+      if (sl.cost != c) {            // edge gone (kNoEntry) or its cost grew: re-key
+        sl.queued = kNoEntry;
+        if (sl.cost != kNoEntry) push(sl.cost, h);
+        continue;
+      }
+      sl.queued = kNoEntry;
+      if (!try_collapse(h, geometric)) {
         parked_.push_back(e);
         continue;
       }
@@ -235,23 +278,42 @@ class Collapser {
   static int32_t prev(int32_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
   int32_t ccw(int32_t h) const { return twin_[prev(h)]; }
 
-  Entry make_entry(int32_t h) {
+  static uint64_t key(uint32_t c, int32_t h) { return (static_cast<uint64_t>(c) << 32) | static_cast<uint32_t>(h); }
+
+  uint32_t cost_of(int32_t h) const {
     const int32_t a = from(h), b = to(h);
     Quadric q = Q_[a];
     q.add(Q_[b]);
     Vec3 x;
-    return {place(q, s_.V[a], s_.V[b], x), h, std::max(stamp_[a], stamp_[b])};
+    return cost_bits(place(q, s_.V[a], s_.V[b], x));
   }
 
-  bool live(const Entry& e) const {
-    return !fdead_[e.h / 3] && e.stamp == std::max(stamp_[from(e.h)], stamp_[to(e.h)]);
+  void push(uint32_t c, int32_t h) {
+    slot_[h].queued = c;
+    heap_.push_back(key(c, h));
+    std::push_heap(heap_.begin(), heap_.end(), std::greater<>{});
+  }
+
+  // Re-costs the edge of h, making h its canonical halfedge; queues it unless its queued key is <= the
+  // new cost (kNoEntry is above every cost).
+  void update(int32_t h) {
+    const uint32_t c = cost_of(h);
+    slot_[h].cost = c;
+    slot_[twin_[h]].cost = kNoEntry;
+    if (slot_[h].queued > c) push(c, h);
   }
 
   void refill() {
-    for (const Entry& e : parked_)
-      if (live(e)) heap_.push_back(e);
+    for (uint64_t e : parked_) {
+      const int32_t h = static_cast<int32_t>(e & 0xffffffffu);
+      const uint32_t c = static_cast<uint32_t>(e >> 32);
+      if (slot_[h].queued == kNoEntry && slot_[h].cost == c) {
+        slot_[h].queued = c;
+        heap_.push_back(e);
+      }
+    }
     parked_.clear();
-    std::make_heap(heap_.begin(), heap_.end(), EntryAfter{});
+    std::make_heap(heap_.begin(), heap_.end(), std::greater<>{});
   }
 
   bool link_ok(int32_t h) {
@@ -329,16 +391,15 @@ class Collapser {
     out_[k] = t2, out_[y1] = t1, out_[yj] = t3, out_[r] = -1;
     deg_[k] += deg_[r] - 4, --deg_[y1], --deg_[yj];
     fdead_[h / 3] = fdead_[g / 3] = 1;
+    for (int32_t d : {h, next(h), prev(h), g, next(g), prev(g)}) slot_[d].cost = kNoEntry;
     s_.V[k] = p;
     s_.alive[r] = 0;
     removed_at_[r] = static_cast<int32_t>(rec.size()) - 1;
     --alive_count_;
 
-    stamp_[k] = ++clock_;
     x = out_[k];
     do {
-      heap_.push_back(make_entry(x));
-      std::push_heap(heap_.begin(), heap_.end(), EntryAfter{});
+      update(x);
       x = ccw(x);
     } while (x != out_[k]);
   }
@@ -388,10 +449,14 @@ class Collapser {
   std::vector<int32_t> twin_, out_, deg_, removed_at_;
   std::vector<uint8_t> fdead_;
   std::vector<Quadric> Q_;
-  std::vector<uint32_t> stamp_, mark_;
-  uint32_t clock_ = 0, tick_ = 0;
+  struct Slot {
+    uint32_t cost = kNoEntry, queued = kNoEntry;
+  };
+  std::vector<Slot> slot_;
+  std::vector<uint32_t> mark_;
+  uint32_t tick_ = 0;
   int32_t alive_count_ = 0;
-  std::vector<Entry> heap_, parked_;
+  std::vector<uint64_t> heap_, parked_;
 };
 
 void run(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& opt, bool fallback) {
