@@ -25,9 +25,9 @@ bool affinely_full(const std::vector<Vec3>& c) {
 
 }  // namespace
 
-void rbf_fit(const std::vector<Vec3>& c, const std::vector<Vec3>& d, RbfField& f) {
+void rbf_fit(const std::vector<Vec3>& c, const std::vector<Vec3>& d, RbfField& f, int degree) {
   const int n = static_cast<int>(c.size());
-  const int np = affinely_full(c) ? 4 : 1;  // polynomial terms: [1 x y z] or [1]
+  const int np = degree >= 1 && affinely_full(c) ? 4 : 1;  // polynomial terms: [1 x y z] or [1]
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + np, n + np);
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n + np, 3);
   for (int i = 0; i < n; ++i) {

@@ -4,8 +4,9 @@
 // (eq. 4).
 //
 // Invariant: the returned field interpolates the displacements (relative residual checked). The linear
-// polynomial needs four control points not on one plane; with fewer (n_c < 4, or all controls on one
-// circle of the sphere) the polynomial is the constant a0 (A = 0) and eq. (4) is sum_i alpha_i = 0.
+// polynomial (degree 1) needs four control points not on one plane; with fewer (n_c < 4, or all controls
+// on one circle of the sphere), or degree 0 asked for, the polynomial is the constant a0 (A = 0) and
+// eq. (4) is sum_i alpha_i = 0.
 #pragma once
 #include <vector>
 
@@ -16,6 +17,6 @@ namespace mm {
 
 // Fills f (centers, alpha, a0, A, culling cells) for controls c with displacements d and radius f.radius.
 // Throws mm::Error if the system is singular (two controls at the same point).
-void rbf_fit(const std::vector<Vec3>& c, const std::vector<Vec3>& d, RbfField& f);
+void rbf_fit(const std::vector<Vec3>& c, const std::vector<Vec3>& d, RbfField& f, int degree = 1);
 
 }  // namespace mm

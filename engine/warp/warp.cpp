@@ -36,7 +36,7 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
       c[i] = S[ctrl[i]];
       d[i] = (left == 1 ? goal[i] : slerp(c[i], goal[i], 1.0 / static_cast<double>(left))) - c[i];
     }
-    rbf_fit(c, d, field);
+    rbf_fit(c, d, field, opt.degree);
     const double moved = rbf_displace(field, S, next, opt.exec);
     const SphereValidity v = validate_sphere_embedding(next, F, opt.exec);
     if (v.ok()) {
@@ -49,8 +49,14 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
     if (rep.retries == opt.max_retries) {
       std::ostringstream s;
       s << "warp: the " << side << " embedding folds over at step " << rep.steps + 1 << " (" << left
-        << " steps left) even after " << rep.retries << " step halvings: " << v.summary()
-        << "; try more steps or a larger radius (now " << opt.radius << ")";
+        << " steps left) even after " << rep.retries << " step halvings: " << v.summary();
+      if (v.first_bad_face >= 0) {
+        const Tri& t = F[v.first_bad_face];
+        s << "; that face has vertices " << t[0] << ", " << t[1] << ", " << t[2];
+        for (size_t i = 0; i < n; ++i)
+          if (ctrl[i] == t[0] || ctrl[i] == t[1] || ctrl[i] == t[2]) s << " (vertex " << ctrl[i] << " is control " << i << ")";
+      }
+      s << "; try more steps or a larger radius (now " << opt.radius << ")";
       throw Error(s.str());
     }
     ++rep.retries;
@@ -74,6 +80,7 @@ nlohmann::json WarpReport::to_json() const {
   for (int r = 0; r < 3; ++r) rot.push_back({align.rotation(r, 0), align.rotation(r, 1), align.rotation(r, 2)});
   return {{"pairs", pairs},
           {"radius", radius},
+          {"degree", degree},
           {"align", {{"applied", align.applied}, {"note", align.note}, {"angle", align.angle},
                      {"rms_before", align.rms_before}, {"rms_after", align.rms_after}, {"rotation", rot}}},
           {"source", source.to_json()},
@@ -90,6 +97,8 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
   if (!(opt.radius > 0.0)) throw InputError("warp: radius must be > 0, got " + std::to_string(opt.radius));
   if (opt.steps < 1 || opt.steps > 1000)
     throw InputError("warp: steps must be in 1..1000, got " + std::to_string(opt.steps));
+  if (opt.degree != 0 && opt.degree != 1)
+    throw InputError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
   if (opt.max_retries < 0 || opt.max_retries > 20)
     throw InputError("warp: max_retries must be in 0..20, got " + std::to_string(opt.max_retries));
   const size_t n = pairs.size();
@@ -112,6 +121,7 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
   WarpReport rep;
   rep.pairs = static_cast<int32_t>(n);
   rep.radius = opt.radius;
+  rep.degree = opt.degree;
   if (opt.align)
     rep.align = align_embeddings(S_src, F_src, S_tgt, pairs, opt.exec);
   else
@@ -132,11 +142,16 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
     for (size_t j = i + 1; j < n; ++j) {
       const double ds = (S_src[cs[i]] - S_src[cs[j]]).norm(), dt = (S_tgt[ct[i]] - S_tgt[ct[j]]).norm(),
                    dm = (goal[i] - goal[j]).norm();
-      if (std::min({ds, dt, dm}) < 1e-3) {
+      // Rule: a side whose two controls are within 1e-3 of each other, or must move apart or together by
+      // a factor over 4, is likely to fold over (the triangles between them cannot follow).
+      const double stretch = std::max({dm / std::max(ds, 1e-300), ds / std::max(dm, 1e-300),
+                                       dm / std::max(dt, 1e-300), dt / std::max(dm, 1e-300)});
+      if (std::min({ds, dt, dm}) < 1e-3 || stretch > 4.0) {
         std::ostringstream s;
         s << "pairs " << i << " (\"" << pairs[i].name << "\") and " << j << " (\"" << pairs[j].name
-          << "\") are nearly at one sphere point (source " << ds << ", target " << dt << ", goal " << dm
-          << " apart): the warp may fold over or fail";
+          << "\") are " << ds << " apart on the source sphere, " << dt << " on the target, " << dm
+          << " at their goals: the warp must stretch or compress between them by a factor " << stretch
+          << " and may fold over";
         rep.warnings.push_back(s.str());
       }
     }

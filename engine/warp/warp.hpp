@@ -26,9 +26,13 @@ namespace mm {
 
 struct WarpOptions {
   // Support radius r of the CTPS C2a basis, as a chord length on the unit sphere (0 < r; r >= 2 reaches
-  // the whole sphere). Default from bench/... measurements (see README of the module in warp.cpp).
+  // the whole sphere). Default measured on 7 pairs, icosphere level 4 vs 3, pairs 0.26-0.34 apart after
+  // alignment: mean |log area ratio| 0.15-0.22 for every r in 0.5..3 (it grows slowly with r), max
+  // 0.9-1.5 at r = 0.5, 0.5-0.7 from r = 1.5 on; r = 1.5 keeps the worst triangle near the best.
   double radius = 1.5;
-  int32_t steps = 20;        // K, the paper's 10..100
+  int32_t steps = 20;        // K, the paper's 10..100; 10, 20 and 50 gave the same distortion (< 1%)
+                             // on the measurement above: 20 leaves a margin before fold-overs
+  int32_t degree = 1;        // polynomial P of eq. (2): 1 = a0 + A p (the paper's), 0 = a0
   int32_t max_retries = 10;  // step halvings allowed per mesh before giving up
   bool align = true;         // Kabsch rotation of the source sphere first
   Exec exec;
@@ -46,9 +50,10 @@ struct WarpReport {
   MeshWarpReport source, target;
   int32_t pairs = 0;
   double radius = 0.0;
+  int32_t degree = 1;
   double max_residual = 0.0;  // largest |s - t| over the pairs before the final snap
   double seconds = 0.0;
-  std::vector<std::string> warnings;  // controls nearly at one sphere point
+  std::vector<std::string> warnings;  // two pairs within 1e-3, or to be stretched/compressed by > 4x
   nlohmann::json to_json() const;
 };
 
