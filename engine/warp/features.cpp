@@ -78,6 +78,8 @@ std::vector<FeaturePair> parse_features(std::string_view text, const std::string
     doc = nlohmann::json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(file + ": malformed JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double
+    throw InputError(file + ": invalid JSON: " + e.what());
   }
   if (!doc.is_object()) throw InputError(file + ": top level must be an object with a \"pairs\" array");
   if (!doc.contains("pairs")) throw InputError(file + ": missing \"pairs\" (an array of feature pairs)");
