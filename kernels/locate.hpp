@@ -43,8 +43,9 @@ class SphereLocator {
 
  private:
   int32_t embree_face(const Vec3& q) const;  // face hit by the ray, -1 on a miss
-  int32_t walk(const Vec3& q, int32_t f) const;
-  int32_t lowest_containing(const Vec3& q, int32_t f) const;
+  bool edge_tests(const Vec3& q, int32_t f, int s[3], double d[3]) const;
+  int32_t walk(const Vec3& q, int32_t f, int s[3], double d[3]) const;
+  int32_t lowest_containing(int32_t f, const int s[3]) const;
 
   std::vector<Vec3> S_;
   std::vector<Tri> F_;
@@ -60,5 +61,10 @@ void locate(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vec
 
 // The serial reference loop (what locate() runs when exec.serial).
 void locate_serial(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vector<Location>& out);
+
+// A processing order of the queries that visits nearby directions together (radix sort by a 30-bit
+// Morton code of the cube-map point q / max|q_k|), so the Embree BVH and the mesh arrays stay in cache;
+// both paths of locate() run in this order. It changes only the speed, never a result.
+void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& order);
 
 }  // namespace mm

@@ -1,6 +1,6 @@
-// Paper 3.5 point location, parallel path: tbb::parallel_for over the queries, each located by
-// SphereLocator::locate_one (Embree ray + exact confirmation), so the result does not depend on the
-// schedule and equals locate_serial() bit for bit.
+// Paper 3.5 point location, parallel path: tbb::parallel_for over the queries (in coherent_order), each
+// located by SphereLocator::locate_one (Embree ray + exact confirmation), so the result does not depend
+// on the schedule and equals locate_serial() bit for bit.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -21,9 +21,20 @@ void locate(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vec
     locate_serial(loc, queries, out);
     return;
   }
+  std::vector<uint32_t> order;
+  coherent_order(queries, order);
+  std::vector<Vec3> sorted(queries.size());
+  std::vector<Location> found(queries.size());
   out.resize(queries.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, queries.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i < r.end(); ++i) out[i] = loc.locate_one(queries[i]);
+  const tbb::blocked_range<size_t> all(0, order.size(), 4096);
+  tbb::parallel_for(all, [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t j = r.begin(); j < r.end(); ++j) sorted[j] = queries[order[j]];
+  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, order.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t j = r.begin(); j < r.end(); ++j) found[j] = loc.locate_one(sorted[j]);
+  });
+  tbb::parallel_for(all, [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t j = r.begin(); j < r.end(); ++j) out[order[j]] = found[j];
   });
 }
 

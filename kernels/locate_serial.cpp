@@ -2,9 +2,11 @@
 // serial reference loop. See kernels/locate.hpp for the invariant (lowest-index containing face).
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
@@ -34,7 +36,7 @@ SphereLocator::SphereLocator(const std::vector<Vec3>& S, const std::vector<Tri>&
   if (!device) throw Error("SphereLocator: cannot create the Embree device");
   RTCScene scene = rtcNewScene(device);
   rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                          3 * sizeof(float), S_.size()));
@@ -77,30 +79,59 @@ int32_t SphereLocator::embree_face(const Vec3& q) const {
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? -1 : static_cast<int32_t>(rh.hit.primID);
 }
 
+namespace {
+
+// The exact sign of det[q, a, b] (= orient_sphere(q, a, b)) and its double value d, which is also the
+// unnormalized barycentric weight of the corner opposite edge (a, b). Same filter as kernels/predicates.cpp
+// with a more conservative bound; the exact predicate decides whatever the filter cannot.
+inline int signed_det(const Vec3& q, const Vec3& a, const Vec3& b, double& d) {
+  const double m1 = a[1] * b[2], m2 = a[2] * b[1];
+  const double m3 = a[2] * b[0], m4 = a[0] * b[2];
+  const double m5 = a[0] * b[1], m6 = a[1] * b[0];
+  d = q[0] * (m1 - m2) + q[1] * (m3 - m4) + q[2] * (m5 - m6);
+  const double perm = std::abs(q[0]) * (std::abs(m1) + std::abs(m2)) +
+                      std::abs(q[1]) * (std::abs(m3) + std::abs(m4)) +
+                      std::abs(q[2]) * (std::abs(m5) + std::abs(m6));
+  const double bound = 4e-15 * perm;
+  if (d > bound) return 1;
+  if (-d > bound) return -1;
+  return orient_sphere(q, a, b);
+}
+
+}  // namespace
+
+// Signs s[i] and weights d[i] of edge i of face f (corner (i+2)%3); true when q is in the closed face.
+bool SphereLocator::edge_tests(const Vec3& q, int32_t f, int s[3], double d[3]) const {
+  const Tri& t = F_[f];
+  for (int i = 0; i < 3; ++i) s[i] = signed_det(q, S_[t[i]], S_[t[(i + 1) % 3]], d[i]);
+  return s[0] >= 0 && s[1] >= 0 && s[2] >= 0;
+}
+
 // Visibility walk: leave through a violated edge, trying the edges in an order that rotates with the
 // step so that the walk cannot cycle for long on a non-Delaunay mesh. -1 when the budget runs out.
-int32_t SphereLocator::walk(const Vec3& q, int32_t f) const {
+int32_t SphereLocator::walk(const Vec3& q, int32_t f, int s[3], double d[3]) const {
   const int64_t budget = 64 + 4 * static_cast<int64_t>(std::sqrt(static_cast<double>(F_.size())));
   for (int64_t step = 0; step < budget; ++step) {
-    const Tri& t = F_[f];
-    int exit = -1;
-    for (int k = 0; k < 3 && exit < 0; ++k) {
+    if (edge_tests(q, f, s, d)) return f;
+    int exit = 0;
+    for (int k = 0; k < 3; ++k) {
       const int i = static_cast<int>((step + k) % 3);
-      if (orient_sphere(q, S_[t[i]], S_[t[(i + 1) % 3]]) < 0) exit = i;
+      if (s[i] < 0) {
+        exit = i;
+        break;
+      }
     }
-    if (exit < 0) return f;
     f = twin_[3 * f + exit] / 3;
   }
   return -1;
 }
 
-// f contains q (closed); returns the lowest-indexed face containing q: f itself when q is inside, the
-// lower of the two faces of the edge q lies on, or the lowest face around the vertex q is at.
-int32_t SphereLocator::lowest_containing(const Vec3& q, int32_t f) const {
-  const Tri& t = F_[f];
+// f contains q (closed), s its edge signs; returns the lowest-indexed face containing q: f itself when q
+// is inside, the lower of the two faces of the edge q lies on, or the lowest face around the vertex q is at.
+int32_t SphereLocator::lowest_containing(int32_t f, const int s[3]) const {
   int zero[3], nz = 0;
   for (int i = 0; i < 3; ++i)
-    if (orient_sphere(q, S_[t[i]], S_[t[(i + 1) % 3]]) == 0) zero[nz++] = i;
+    if (s[i] == 0) zero[nz++] = i;
   if (nz == 0) return f;
   if (nz == 1) return std::min(f, twin_[3 * f + zero[0]] / 3);
   // Two zero edges meet at the vertex q is at: edges i-1 and i share corner i.
@@ -115,29 +146,27 @@ int32_t SphereLocator::lowest_containing(const Vec3& q, int32_t f) const {
 }
 
 Location SphereLocator::locate_one(const Vec3& q) const {
-  int32_t f = embree_face(q);
-  f = walk(q, f < 0 ? 0 : f);
+  int s[3];
+  double d[3];
+  const int32_t hit = embree_face(q);
+  int32_t f = walk(q, hit < 0 ? 0 : hit, s, d);
   if (f < 0) {  // backstop: the first face that contains q is already the lowest one
-    for (f = 0; f < static_cast<int32_t>(F_.size()); ++f) {
-      const Tri& t = F_[f];
-      if (orient_sphere(q, S_[t[0]], S_[t[1]]) >= 0 && orient_sphere(q, S_[t[1]], S_[t[2]]) >= 0 &&
-          orient_sphere(q, S_[t[2]], S_[t[0]]) >= 0)
-        break;
+    const auto nf = static_cast<int32_t>(F_.size());
+    for (f = 0; f < nf && !edge_tests(q, f, s, d); ++f) {
     }
+    if (f == nf) throw Error("SphereLocator: no face contains the query (the embedding does not cover the sphere)");
   }
   Location loc;
-  loc.face = lowest_containing(q, f);
-  const Tri& t = F_[loc.face];
+  loc.face = lowest_containing(f, s);
+  if (loc.face != f) edge_tests(q, loc.face, s, d);
   // Corner (i+2)%3 weighs det[q, v_i, v_{i+1}]: the ray meets the chord plane in sum_k d_k v_k / sum d.
   double sum = 0.0;
   int positive = -1;
   for (int i = 0; i < 3; ++i) {
-    const Vec3 &a = S_[t[i]], &b = S_[t[(i + 1) % 3]];
     const int k = (i + 2) % 3;
-    const int s = orient_sphere(q, a, b);
-    loc.b[k] = s == 0 ? 0.0 : std::max(q.dot(a.cross(b)), 0.0);
+    loc.b[k] = s[i] == 0 ? 0.0 : std::max(d[i], 0.0);
     sum += loc.b[k];
-    if (s > 0 && positive < 0) positive = k;
+    if (s[i] > 0 && positive < 0) positive = k;
   }
   if (sum > 0.0) {
     for (double& x : loc.b) x /= sum;
@@ -147,9 +176,48 @@ Location SphereLocator::locate_one(const Vec3& q) const {
   return loc;
 }
 
+void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& order) {
+  constexpr int kBits = 10;  // per axis: a 30-bit Morton code, sorted by three 10-bit counting passes
+  const size_t n = queries.size();
+  std::vector<uint32_t> key(n), key2(n), order2(n), count(1u << kBits);
+  order.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3& q = queries[i];
+    const Vec3 c = q / q.cwiseAbs().maxCoeff();  // on the cube [-1, 1]^3
+    uint32_t code = 0;
+    for (int k = 0; k < 3; ++k) {
+      const auto cell =
+          static_cast<uint32_t>(std::clamp((c[k] + 1.0) * 0.5 * (1 << kBits), 0.0, (1 << kBits) - 1.0));
+      for (int bit = 0; bit < kBits; ++bit) code |= ((cell >> bit) & 1u) << (3 * bit + k);
+    }
+    key[i] = code;
+    order[i] = static_cast<uint32_t>(i);
+  }
+  for (int pass = 0; pass < 3; ++pass) {  // LSD radix sort, stable
+    const int shift = pass * kBits;
+    std::fill(count.begin(), count.end(), 0u);
+    for (size_t i = 0; i < n; ++i) ++count[(key[i] >> shift) & ((1u << kBits) - 1)];
+    uint32_t sum = 0;
+    for (uint32_t& c : count) sum += std::exchange(c, sum);
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t slot = count[(key[i] >> shift) & ((1u << kBits) - 1)]++;
+      key2[slot] = key[i];
+      order2[slot] = order[i];
+    }
+    key.swap(key2);
+    order.swap(order2);
+  }
+}
+
 void locate_serial(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vector<Location>& out) {
+  std::vector<uint32_t> order;
+  coherent_order(queries, order);
+  std::vector<Vec3> sorted(queries.size());
+  std::vector<Location> found(queries.size());
+  for (size_t j = 0; j < order.size(); ++j) sorted[j] = queries[order[j]];
+  for (size_t j = 0; j < order.size(); ++j) found[j] = loc.locate_one(sorted[j]);
   out.resize(queries.size());
-  for (size_t i = 0; i < queries.size(); ++i) out[i] = loc.locate_one(queries[i]);
+  for (size_t j = 0; j < order.size(); ++j) out[order[j]] = found[j];
 }
 
 }  // namespace mm
