@@ -2,6 +2,7 @@
 // source vertex per face, target positions on the target surface, source positions near the source,
 // determinism for any thread count, the depth cap, and the input errors.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cstring>
@@ -167,6 +168,13 @@ TEST(Metamesh, DeterministicForAnyThreadCount) {
   EXPECT_TRUE(same_bits(a.S, b.S));
   EXPECT_TRUE(same_bits(a.source_pos, b.source_pos));
   EXPECT_TRUE(same_bits(a.target_pos, b.target_pos));
+  Metamesh one;
+  {
+    const tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+    one = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, parallel);
+  }
+  EXPECT_TRUE(same_bits(one.F, b.F));
+  EXPECT_TRUE(same_bits(one.source_pos, b.source_pos));
 }
 
 TEST(Metamesh, DepthCapLeavesAValidMesh) {
