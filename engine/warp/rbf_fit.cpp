@@ -11,7 +11,8 @@ namespace mm {
 
 namespace {
 
-// True when the controls span 3D affinely (not all on one plane), so the linear polynomial is determined.
+// True when the controls span 3D affinely: the smallest singular value of the centred controls is over 1% of
+// the largest (nearer to one plane the linear polynomial would be ill-conditioned and swing wildly).
 bool affinely_full(const std::vector<Vec3>& c) {
   if (c.size() < 4) return false;
   Vec3 mean = Vec3::Zero();
@@ -20,7 +21,7 @@ bool affinely_full(const std::vector<Vec3>& c) {
   Eigen::MatrixXd X(c.size(), 3);
   for (size_t i = 0; i < c.size(); ++i) X.row(i) = (c[i] - mean).transpose();
   const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::MatrixXd>(X).singularValues();
-  return sv[2] > 1e-6 * sv[0];
+  return sv[2] > 1e-2 * sv[0];
 }
 
 }  // namespace

@@ -5,8 +5,8 @@
 //
 // Invariant: the returned field interpolates the displacements (relative residual checked). The linear
 // polynomial (degree 1) needs four control points not on one plane; with fewer (n_c < 4, or all controls
-// on one circle of the sphere), or degree 0 asked for, the polynomial is the constant a0 (A = 0) and
-// eq. (4) is sum_i alpha_i = 0.
+// on one circle of the sphere, up to 1% of their spread), or degree 0 asked for, the polynomial is the
+// constant a0 (A = 0) and eq. (4) is sum_i alpha_i = 0.
 #pragma once
 #include <vector>
 
