@@ -6,10 +6,14 @@
 
 #include <algorithm>
 #include <cstring>
+#include <fstream>
 
+#include "engine/check/analyze.hpp"
+#include "engine/check/hausdorff.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
 #include "engine/core/sphere_embedding.hpp"
+#include "engine/io/mesh_io.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "engine/metamesh/metamesh.hpp"
 #include "engine/metamesh/refine.hpp"
@@ -104,12 +108,16 @@ void check_metamesh(const Case& c, const Metamesh& M) {
   EXPECT_LT(worst_dist, 1e-9 * diag_t);
   EXPECT_GT(worst_b, -1e-9);
 
-  // No degenerate face at t = 1 or t = 0.
+  // At t = 1: the target surface itself (two-sided Hausdorff), closed, genus 0, no degenerate face.
+  const TriMesh meta1{M.target_pos, M.F};
+  HausdorffOptions hopt;
+  hopt.samples = 20000;
+  EXPECT_LT(hausdorff_relative(meta1, c.tgt.mesh, hopt), 1e-6);
+  const MeshStats s1 = analyze_mesh(meta1);
+  EXPECT_TRUE(s1.closed_manifold);
+  EXPECT_EQ(s1.genus, 0);
+  EXPECT_EQ(s1.degenerate_faces, 0);
   const double diag_s = bbox_diagonal(c.src.mesh.V);
-  for (const Tri& t : M.F) {
-    const Vec3 nt1 = (M.target_pos[t[1]] - M.target_pos[t[0]]).cross(M.target_pos[t[2]] - M.target_pos[t[0]]);
-    ASSERT_GT(nt1.norm(), 1e-24 * diag_t * diag_t);
-  }
 
   // At t = 0 the metamesh approximates the source: each source vertex, carried through the metamesh's
   // sphere onto the metamesh at t = 0, lands close to where it is on the source.
@@ -118,6 +126,10 @@ void check_metamesh(const Case& c, const Metamesh& M) {
   double worst = 0.0;
   for (size_t i = 0; i < back.size(); ++i) worst = std::max(worst, (back[i] - c.src.mesh.V[i]).norm());
   EXPECT_LT(worst, 0.02 * diag_s);
+  const MeshStats s0 = analyze_mesh(meta0);
+  EXPECT_EQ(s0.genus, 0);
+  EXPECT_EQ(s0.degenerate_faces, 0);
+  EXPECT_LT(hausdorff_relative(meta0, c.src.mesh, hopt), 0.02);
   // Every metamesh vertex lies on the source surface (eq. 6 interpolates inside a source face).
   locate(SphereLocator(c.src.S, c.src.mesh.F), M.S, where);
   double off = 0.0;
@@ -128,9 +140,10 @@ void check_metamesh(const Case& c, const Metamesh& M) {
     off = std::max(off, d);
   }
   EXPECT_LT(off, 1e-9 * diag_s);
-  std::printf("metamesh: N_S %d + N_T %d = %d, N_V %d, N_F %zu, depth %d, worst source error %.3g diag\n",
+  std::printf("metamesh: N_S %d + N_T %d = %d, N_V %d, N_F %zu, depth %d, worst source error %.3g diag, "
+              "Hausdorff t=0 vs source %.3g, t=1 vs target %.3g\n",
               c.src.mesh.num_vertices(), nt, c.src.mesh.num_vertices() + nt, nv, M.F.size(), M.report.depth,
-              worst / diag_s);
+              worst / diag_s, hausdorff_relative(meta0, c.src.mesh, hopt), hausdorff_relative(meta1, c.tgt.mesh, hopt));
 }
 
 template <class T>
@@ -235,4 +248,20 @@ TEST(Metamesh, RejectsBadInputs) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("invalid spherical embedding"), std::string::npos) << e.what();
   }
+}
+
+TEST(Metamesh, SharedModelSphereObj) {
+  // Extended tier: the UV sphere of the shared corpus (real file connectivity, slivers at the poles),
+  // radially projected about its bounding-box centre, as target and as source against a bumpy icosphere.
+  const std::string path = std::string(MM_SHARED_MODELS) + "/sphere.obj";
+  if (!std::ifstream(path)) GTEST_SKIP() << "no " << path;
+  fixtures::Input uv;
+  uv.mesh = read_mesh(path);
+  Vec3 lo = uv.mesh.V[0], hi = uv.mesh.V[0];
+  for (const Vec3& p : uv.mesh.V) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  for (const Vec3& p : uv.mesh.V) uv.S.push_back(snap_to_sphere(p - 0.5 * (lo + hi)));
+  if (!validate_sphere_embedding(uv.S, uv.mesh.F).ok()) GTEST_SKIP() << "sphere.obj is not star-shaped here";
+  const fixtures::Input blob = fixtures::make_input(0, 4, 2, 55);
+  check_metamesh({blob, uv}, build_metamesh(blob.mesh, blob.S, uv.mesh, uv.S));
+  check_metamesh({uv, blob}, build_metamesh(uv.mesh, uv.S, blob.mesh, blob.S));
 }
