@@ -15,8 +15,9 @@ struct ConvertArgs {
 
 const mm::cli::Register reg(90, [](CLI::App& app, int* status) {
   auto args = std::make_shared<ConvertArgs>();
-  CLI::App* sub = app.add_subcommand("convert", "convert a mesh between formats (reads .obj .off .ply .stl, "
-                                                "writes .obj .ply)");
+  CLI::App* sub = app.add_subcommand("convert",
+                                     "convert a mesh between formats (reads .obj .off .ply .stl, "
+                                     "writes .obj .ply)");
   sub->add_option("IN", args->in, "input mesh")->required();
   sub->add_option("-o,--output", args->out, "output mesh (.obj or .ply)")->required();
   mm::cli::add_exec_options(*sub, args->exec);
@@ -24,8 +25,8 @@ const mm::cli::Register reg(90, [](CLI::App& app, int* status) {
     const mm::cli::ThreadScope scope(args->exec);
     const mm::TriMesh mesh = mm::read_mesh(args->in);
     mm::write_mesh(args->out, mesh);
-    std::cout << "convert: " << args->in << " -> " << args->out << " (" << mesh.num_vertices() << " vertices, "
-              << mesh.num_faces() << " faces)\n";
+    std::cout << "convert: " << args->in << " -> " << args->out << " (" << mesh.num_vertices()
+              << " vertices, " << mesh.num_faces() << " faces)\n";
     *status = 0;
   });
 });

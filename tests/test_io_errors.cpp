@@ -10,7 +10,8 @@ using namespace mm::test;
 namespace {
 
 // Expects parsing to fail with a message containing "mem.EXT" + where and what.
-void expect_error(const std::string& data, const std::string& ext, const std::string& where, const std::string& what) {
+void expect_error(const std::string& data, const std::string& ext, const std::string& where,
+                  const std::string& what) {
   const std::string msg = parse_error(data, ext);
   ASSERT_FALSE(msg.empty()) << "parsed without error:\n" << data.substr(0, 200);
   EXPECT_EQ(msg.rfind("mem." + ext + where, 0), 0u) << msg;
@@ -24,7 +25,8 @@ const std::string kTri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
 TEST(ObjErrors, MessagesNameLineFaceAndIndex) {
   expect_error("v 0 0 0\nv 1 x 0\n", "obj", ":2: ", "non-numeric y coordinate 'x'");
   expect_error("v 1 2\n", "obj", ":1: ", "missing z coordinate");
-  expect_error(kTri + "\nf 1 2 3\nf 1 2 9\n", "obj", ":6: ", "face 2: vertex index 9 out of range (file has 3 vertices)");
+  expect_error(kTri + "\nf 1 2 3\nf 1 2 9\n", "obj",
+               ":6: ", "face 2: vertex index 9 out of range (file has 3 vertices)");
   expect_error(kTri + "f 1 -4 2\n", "obj", ":4: ", "face 1: vertex index -4 out of range");
   expect_error(kTri + "f 0 1 2\n", "obj", ":4: ", "face 1: vertex index 0 out of range");
   expect_error(kTri + "f 1 2 99999999999\n", "obj", ":4: ", "vertex index 99999999999 out of range");
@@ -41,32 +43,39 @@ TEST(OffErrors, HeaderTruncationAndRanges) {
   expect_error("OFF BINARY\n", "off", ":1: ", "unsupported OFF variant");
   expect_error("OFF\n3 x 0\n", "off", ":2: ", "non-integer face count 'x'");
   expect_error("OFF\n100000000 1 0\n0 0 0\n", "off", ":2: ", "cannot fit");
-  expect_error("OFF\n4 0 0\n0.00000000000 0 0\n1 0 0\n0 1 0\n", "off", ":6: ", "file ends after 3 of 4 vertices");
-  expect_error("OFF\n3 2 0\n0.0000000 0 0\n1.0000000 0 0\n0.0000000 1 0\n3 0 1 2\n", "off", ":7: ",
-               "file ends after 1 of 2 faces");
+  expect_error("OFF\n4 0 0\n0.00000000000 0 0\n1 0 0\n0 1 0\n", "off",
+               ":6: ", "file ends after 3 of 4 vertices");
+  expect_error("OFF\n3 2 0\n0.0000000 0 0\n1.0000000 0 0\n0.0000000 1 0\n3 0 1 2\n", "off",
+               ":7: ", "file ends after 1 of 2 faces");
   const std::string head = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n";
   expect_error(head + "3 0 1 7\n", "off", ":6: ", "face 0: vertex index 7 out of range (3 vertices)");
   expect_error(head + "3 0 -1 2\n", "off", ":6: ", "vertex index -1 out of range");
   expect_error(head + "2 0 1\n", "off", ":6: ", "face 0 has 2 vertices");
   expect_error(head + "3 0 1\n", "off", ":6: ", "missing vertex index");
-  expect_error("OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n", "off", ":4: ", "non-numeric y coordinate 'zero'");
+  expect_error("OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n", "off",
+               ":4: ", "non-numeric y coordinate 'zero'");
 }
 
 TEST(PlyErrors, HeaderProblems) {
   expect_error("plx\n", "ply", ":1: ", "does not start with 'ply'");
-  expect_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", "ply", ":5: ", "before 'end_header'");
+  expect_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", "ply",
+               ":5: ", "before 'end_header'");
   expect_error("ply\nformat binary_middle_endian 1.0\nend_header\n", "ply", ":2: ", "unknown format");
-  expect_error("ply\nformat ascii 1.0\nproperty float x\nend_header\n", "ply", ":3: ", "property before any element");
-  expect_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\nend_header\n", "ply", ":4: ",
-               "unknown property type 'real'");
-  expect_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n",
-               "ply", ":3: ", "no 'z' property");
-  expect_error("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\n"
-               "element face 0\nproperty list uchar float vertex_indices\nend_header\n",
-               "ply", ":7: ", "indices must be of an integer type");
-  expect_error("ply\nformat ascii 1.0\nelement vertex 1000\nproperty float x\nproperty float y\nproperty float z\n"
-               "end_header\n0 0 0\n",
-               "ply", ":3: ", "1000 'vertex' elements (header line 3) need at least 6 bytes each");
+  expect_error("ply\nformat ascii 1.0\nproperty float x\nend_header\n", "ply",
+               ":3: ", "property before any element");
+  expect_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\nend_header\n", "ply",
+               ":4: ", "unknown property type 'real'");
+  expect_error(
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n", "ply",
+      ":3: ", "no 'z' property");
+  expect_error(
+      "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 0\nproperty list uchar float vertex_indices\nend_header\n",
+      "ply", ":7: ", "indices must be of an integer type");
+  expect_error(
+      "ply\nformat ascii 1.0\nelement vertex 1000\nproperty float x\nproperty float y\nproperty float z\n"
+      "end_header\n0 0 0\n",
+      "ply", ":3: ", "1000 'vertex' elements (header line 3) need at least 6 bytes each");
 }
 
 TEST(PlyErrors, AsciiBodyTruncatedAndMalformed) {
@@ -113,7 +122,8 @@ TEST(PlyErrors, BinaryOffsetsOfTruncationAndBadIndices) {
   const std::string strips = binary_ply(false, true);
   std::string bad = strips;
   bad.replace(strips.size() - 4, 4, std::string("\xFE\xFF\xFF\xFF", 4));  // -2 is not a restart
-  expect_error(bad, "ply", ": byte " + std::to_string(strips.size() - 4) + ": ", "strip 0: vertex index -2 out of range");
+  expect_error(bad, "ply", ": byte " + std::to_string(strips.size() - 4) + ": ",
+               "strip 0: vertex index -2 out of range");
 }
 
 TEST(StlErrors, BinaryAndAscii) {

@@ -1,6 +1,7 @@
 // Corrupt input never crashes a reader: every valid tiny file truncated at every byte offset, and with
 // random bytes flipped, either parses into a mesh whose indices are all in range or throws mm::ReadError
 // naming the file (any other exception, or a crash, fails).
+#include <memory>
 #include <random>
 #include <typeinfo>
 
@@ -34,8 +35,11 @@ std::vector<Sample> samples() {
 // Parses; records a failure on anything but success (indices in range) or a ReadError naming the file.
 void check(const std::string& data, const Sample& s, const std::string& what) {
   const std::string name = s.name + "." + s.ext;
+  // An exactly sized heap copy, so any read past the end is visible to AddressSanitizer.
+  const auto copy = std::make_unique<char[]>(data.size());
+  std::memcpy(copy.get(), data.data(), data.size());
   try {
-    const TriMesh m = parse_mesh(data, name, s.ext);
+    const TriMesh m = parse_mesh(std::string_view(copy.get(), data.size()), name, s.ext);
     for (const Tri& t : m.F)
       for (int32_t i : t) ASSERT_TRUE(i >= 0 && i < m.num_vertices()) << name << " " << what;
   } catch (const ReadError& e) {
@@ -51,8 +55,7 @@ TEST(Fuzz, TruncatedAtEveryOffset) {
   int errors = 0;
   for (const Sample& s : samples()) {
     for (size_t n = 0; n < s.data.size(); ++n) {
-      // A copy of exactly n bytes, so reading past the end is visible to sanitizers.
-      const std::string cut(s.data.data(), n);
+      const std::string cut = s.data.substr(0, n);
       check(cut, s, "cut at " + std::to_string(n));
       errors += !parse_error(cut, s.ext).empty();
     }
@@ -65,14 +68,16 @@ TEST(Fuzz, RandomByteFlips) {
   const char interesting[] = {'\0', '\n', '\r', ' ', '-', '/', '#', '9', 'e', '.', '\xff', '\x80'};
   for (const Sample& s : samples()) {
     std::uniform_int_distribution<size_t> pos(0, s.data.size() - 1);
-    std::uniform_int_distribution<int> count(1, 4), byte(0, 255), which(0, sizeof(interesting) - 1), mode(0, 2);
+    std::uniform_int_distribution<int> count(1, 4), byte(0, 255), which(0, sizeof(interesting) - 1),
+        mode(0, 2);
     for (int iter = 0; iter < 3000; ++iter) {
       std::string d = s.data;
       for (int k = count(rng); k > 0; --k) {
         const size_t p = pos(rng);
         const int m = mode(rng);
-        d[p] = m == 0 ? static_cast<char>(d[p] ^ (1 << (byte(rng) % 8)))
-                      : m == 1 ? static_cast<char>(byte(rng)) : interesting[which(rng)];
+        d[p] = m == 0   ? static_cast<char>(d[p] ^ (1 << (byte(rng) % 8)))
+               : m == 1 ? static_cast<char>(byte(rng))
+                        : interesting[which(rng)];
       }
       check(d, s, "flip iteration " + std::to_string(iter));
     }

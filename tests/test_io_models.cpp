@@ -17,10 +17,18 @@ struct Model {
 };
 
 const Model kModels[] = {
-    {"sphere.obj", 382, 760},          {"decimated-knight.off", 502, 1000}, {"cow.off", 2762, 5520},
-    {"spot.obj", 2930, 5856},          {"bunny.off", 3485, 6966},           {"decimated-max.obj", 5272, 10540},
-    {"homer.obj", 6002, 12000},        {"armadillo.obj", 43243, 86482},     {"horse.ply", 48485, 96966},
-    {"bad/fertility.off", 4494, 9000}, {"bad/woody.obj", 694, 1267},        {"bad/truck.obj", 2956, 4770},
+    {"sphere.obj", 382, 760},
+    {"decimated-knight.off", 502, 1000},
+    {"cow.off", 2762, 5520},
+    {"spot.obj", 2930, 5856},
+    {"bunny.off", 3485, 6966},
+    {"decimated-max.obj", 5272, 10540},
+    {"homer.obj", 6002, 12000},
+    {"armadillo.obj", 43243, 86482},
+    {"horse.ply", 48485, 96966},
+    {"bad/fertility.off", 4494, 9000},
+    {"bad/woody.obj", 694, 1267},
+    {"bad/truck.obj", 2956, 4770},
     {"bad/cow-pinched.obj", 2903, 5804},
 };
 

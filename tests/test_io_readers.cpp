@@ -40,9 +40,10 @@ TEST(ReadObj, ForwardReferencesAreAllowed) {
 }
 
 TEST(ReadObj, NumbersAreExactAndNonFiniteValuesParse) {
-  const TriMesh m = parse_mesh("v 0.1 -2.5e-3 0.30000000000000004\nv nan inf -inf\nv 1e400 -1e400 1e-400\n"
-                               "v 4.9406564584124654e-324 1.7976931348623157e308 -0\n",
-                               "num.obj", "obj");
+  const TriMesh m = parse_mesh(
+      "v 0.1 -2.5e-3 0.30000000000000004\nv nan inf -inf\nv 1e400 -1e400 1e-400\n"
+      "v 4.9406564584124654e-324 1.7976931348623157e308 -0\n",
+      "num.obj", "obj");
   ASSERT_EQ(m.V.size(), 4u);
   EXPECT_EQ(m.V[0][0], 0.1);
   EXPECT_EQ(m.V[0][1], -2.5e-3);
@@ -73,8 +74,9 @@ TEST(ReadOff, HeaderVariantsAndCrlf) {
   EXPECT_EQ(plain.F, kTetraF);
   expect_same(plain, parse_mesh("# leading comment\nOFF\n\n# counts next\n4 4\n" + body, "b.off", "off"));
   expect_same(plain, parse_mesh(crlf("OFF 4 4 6\n" + body), "c.off", "off"));
-  const std::string colored = "COFF\n4 4 6\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n0 1 0 0 0 1 1\n0 0 1 1 1 1 1\n"
-                              "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const std::string colored =
+      "COFF\n4 4 6\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n0 1 0 0 0 1 1\n0 0 1 1 1 1 1\n"
+      "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
   expect_same(plain, parse_mesh(colored, "d.off", "off"));
 }
 
@@ -132,10 +134,10 @@ TEST(ReadStl, WeldingIsExactNotApproximate) {
 
 TEST(ReadMesh, AllFormatsAgreeOnTheSameTetrahedron) {
   const TriMesh ply = read_mesh(data_path("tetra.ply"));
-  const TriMesh off = parse_mesh("OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
-                                 "t.off", "off");
-  const TriMesh obj = parse_mesh("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
-                                 "t.obj", "obj");
+  const TriMesh off = parse_mesh(
+      "OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n", "t.off", "off");
+  const TriMesh obj =
+      parse_mesh("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n", "t.obj", "obj");
   expect_same(ply, off);
   expect_same(ply, obj);
 }

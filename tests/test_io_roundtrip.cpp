@@ -23,12 +23,24 @@ TriMesh awkward_mesh(int nv, int nf, uint64_t seed) {
     Vec3 v;
     for (int k = 0; k < 3; ++k) {
       switch (kind(rng)) {
-        case 0: v[k] = std::ldexp(u(rng), e(rng)); break;
-        case 1: v[k] = std::nextafter(0.0, u(rng)); break;
-        case 2: v[k] = u(rng) < 0 ? -0.0 : 0.0; break;
-        case 3: v[k] = std::round(u(rng) * 1e6); break;
-        case 4: v[k] = u(rng) < 0 ? -INFINITY : INFINITY; break;
-        default: v[k] = u(rng) * 1000; break;
+        case 0:
+          v[k] = std::ldexp(u(rng), e(rng));
+          break;
+        case 1:
+          v[k] = std::nextafter(0.0, u(rng));
+          break;
+        case 2:
+          v[k] = u(rng) < 0 ? -0.0 : 0.0;
+          break;
+        case 3:
+          v[k] = std::round(u(rng) * 1e6);
+          break;
+        case 4:
+          v[k] = u(rng) < 0 ? -INFINITY : INFINITY;
+          break;
+        default:
+          v[k] = u(rng) * 1000;
+          break;
       }
     }
     m.V.push_back(v);

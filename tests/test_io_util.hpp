@@ -70,13 +70,14 @@ inline void expect_same(const TriMesh& a, const TriMesh& b) {
 inline std::string binary_ply(bool big, bool strips) {
   Bytes b;
   b.big = big;
-  b.s = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
-        " 1.0\ncomment generated\nelement vertex 6\nproperty short id\nproperty float x\nproperty double y\n"
-        "property list uchar float junk\nproperty int8 z\nelement material 2\nproperty list int uchar name\n"
-        "property float shine\n" +
-        (strips ? "element tristrips 1\nproperty list int int vertex_indices\n"
-                : "element face 2\nproperty list ushort uint vertex_indices\nproperty list uchar float uv\n") +
-        "end_header\n";
+  b.s =
+      std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
+      " 1.0\ncomment generated\nelement vertex 6\nproperty short id\nproperty float x\nproperty double y\n"
+      "property list uchar float junk\nproperty int8 z\nelement material 2\nproperty list int uchar name\n"
+      "property float shine\n" +
+      (strips ? "element tristrips 1\nproperty list int int vertex_indices\n"
+              : "element face 2\nproperty list ushort uint vertex_indices\nproperty list uchar float uv\n") +
+      "end_header\n";
   for (int i = 0; i < 6; ++i) {
     b.put<int16_t>(static_cast<int16_t>(100 + i)).put<float>(0.5f * i).put<double>(-1.25 * i);
     b.put<uint8_t>(static_cast<uint8_t>(i % 3));

@@ -44,7 +44,8 @@ struct Text {
   const std::string& name;
   int64_t line = 1;
 
-  Text(std::string_view data, const std::string& file) : p(data.data()), end(data.data() + data.size()), name(file) {}
+  Text(std::string_view data, const std::string& file)
+      : p(data.data()), end(data.data() + data.size()), name(file) {}
 
   [[noreturn]] void fail(const std::string& what) const {
     throw ReadError(name + ":" + std::to_string(line) + ": " + what);
@@ -70,6 +71,7 @@ struct Text {
   bool at_eol() const { return p == end || *p == '\n'; }
   // Moves past the next '\n' (or to the end).
   void next_line() {
+    if (p == end) return;
     const void* nl = std::memchr(p, '\n', static_cast<size_t>(end - p));
     if (!nl) {
       p = end;

@@ -20,7 +20,8 @@ namespace {
 std::string lower_extension(const std::string& s) {
   const size_t dot = s.find_last_of('.');
   const size_t slash = s.find_last_of('/');
-  std::string e = (dot == std::string::npos || (slash != std::string::npos && dot < slash)) ? "" : s.substr(dot + 1);
+  std::string e =
+      (dot == std::string::npos || (slash != std::string::npos && dot < slash)) ? "" : s.substr(dot + 1);
   for (char& c : e)
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
   return e;

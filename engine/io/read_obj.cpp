@@ -16,8 +16,8 @@ namespace {
 struct FaceReader {
   Text& t;
   std::vector<Tri>& F;
-  int64_t face = 0;        // 1-based number of the face statement
-  int64_t max_index = 0;   // largest positive index seen, with where it was
+  int64_t face = 0;       // 1-based number of the face statement
+  int64_t max_index = 0;  // largest positive index seen, with where it was
   int64_t max_face = 0, max_line = 0;
 
   int32_t corner(int64_t nv) {

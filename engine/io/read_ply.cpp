@@ -25,10 +25,10 @@ bool is_integer(Type t) { return t != Type::f32 && t != Type::f64; }
 
 bool parse_type(std::string_view s, Type& t) {
   static constexpr std::pair<std::string_view, Type> names[] = {
-      {"char", Type::i8},    {"int8", Type::i8},     {"uchar", Type::u8},   {"uint8", Type::u8},
-      {"short", Type::i16},  {"int16", Type::i16},   {"ushort", Type::u16}, {"uint16", Type::u16},
-      {"int", Type::i32},    {"int32", Type::i32},   {"uint", Type::u32},   {"uint32", Type::u32},
-      {"float", Type::f32},  {"float32", Type::f32}, {"double", Type::f64}, {"float64", Type::f64}};
+      {"char", Type::i8},   {"int8", Type::i8},     {"uchar", Type::u8},   {"uint8", Type::u8},
+      {"short", Type::i16}, {"int16", Type::i16},   {"ushort", Type::u16}, {"uint16", Type::u16},
+      {"int", Type::i32},   {"int32", Type::i32},   {"uint", Type::u32},   {"uint32", Type::u32},
+      {"float", Type::f32}, {"float32", Type::f32}, {"double", Type::f64}, {"float64", Type::f64}};
   for (const auto& [n, ty] : names)
     if (s == n) {
       t = ty;
@@ -77,10 +77,14 @@ Header read_header(Text& t) {
     }
     if (key == "format") {
       const std::string_view f = t.word();
-      if (f == "ascii") h.format = Format::ascii;
-      else if (f == "binary_little_endian") h.format = Format::little;
-      else if (f == "binary_big_endian") h.format = Format::big;
-      else t.fail("bad header: unknown format '" + std::string(f.substr(0, 40)) + "'");
+      if (f == "ascii")
+        h.format = Format::ascii;
+      else if (f == "binary_little_endian")
+        h.format = Format::little;
+      else if (f == "binary_big_endian")
+        h.format = Format::big;
+      else
+        t.fail("bad header: unknown format '" + std::string(f.substr(0, 40)) + "'");
       have_format = true;
     } else if (key == "element") {
       Element e;
@@ -99,7 +103,8 @@ Header read_header(Text& t) {
           t.fail("bad header: list count type must be an integer type");
         ty = t.word();
       }
-      if (!parse_type(ty, p.type)) t.fail("bad header: unknown property type '" + std::string(ty.substr(0, 40)) + "'");
+      if (!parse_type(ty, p.type))
+        t.fail("bad header: unknown property type '" + std::string(ty.substr(0, 40)) + "'");
       p.name = std::string(t.word().substr(0, 64));
       h.elements.back().props.push_back(std::move(p));
     } else if (key != "comment" && key != "obj_info" && !key.empty()) {
@@ -124,7 +129,8 @@ void check_counts(const Header& h, size_t body, size_t size, Text& t) {
     if (e.count > (left + ascii) / row) {
       const std::string what = "truncated file or bad header: " + std::to_string(e.count) + " '" + e.name +
                                "' elements (header line " + std::to_string(e.line) + ") need at least " +
-                               std::to_string(row) + " bytes each, only " + std::to_string(left) + " are left";
+                               std::to_string(row) + " bytes each, only " + std::to_string(left) +
+                               " are left";
       if (!ascii) fail_at_byte(t.name, size - static_cast<size_t>(left), what);
       t.line = e.line;
       t.fail(what);
@@ -185,14 +191,22 @@ struct BinaryBody {
   }
   double value_at(const unsigned char* q, Type ty) const {
     switch (ty) {
-      case Type::i8: return static_cast<int8_t>(*q);
-      case Type::u8: return *q;
-      case Type::i16: return load<int16_t>(q, big);
-      case Type::u16: return load<uint16_t>(q, big);
-      case Type::i32: return load<int32_t>(q, big);
-      case Type::u32: return load<uint32_t>(q, big);
-      case Type::f32: return load<float>(q, big);
-      case Type::f64: return load<double>(q, big);
+      case Type::i8:
+        return static_cast<int8_t>(*q);
+      case Type::u8:
+        return *q;
+      case Type::i16:
+        return load<int16_t>(q, big);
+      case Type::u16:
+        return load<uint16_t>(q, big);
+      case Type::i32:
+        return load<int32_t>(q, big);
+      case Type::u32:
+        return load<uint32_t>(q, big);
+      case Type::f32:
+        return load<float>(q, big);
+      case Type::f64:
+        return load<double>(q, big);
     }
     return 0;
   }
@@ -241,12 +255,16 @@ void read_vertices(Body& b, const Element& e, std::vector<Vec3>& V) {
     Vec3& v = V[static_cast<size_t>(b.row)];
     for (size_t k = 0; k < e.props.size(); ++k) {
       const Property& p = e.props[k];
-      const int c = static_cast<int>(k) == ix ? 0 : static_cast<int>(k) == iy ? 1 : static_cast<int>(k) == iz ? 2 : -1;
+      const int c = static_cast<int>(k) == ix   ? 0
+                    : static_cast<int>(k) == iy ? 1
+                    : static_cast<int>(k) == iz ? 2
+                                                : -1;
       if (c >= 0) {
         v[c] = b.real(p.type);
       } else if (p.list) {
         const int64_t n = b.integer(p.count);
-        if (n < 0) b.fail("negative list length " + std::to_string(n) + " in vertex " + std::to_string(b.row));
+        if (n < 0)
+          b.fail("negative list length " + std::to_string(n) + " in vertex " + std::to_string(b.row));
         b.skip(p.type, n);
       } else {
         b.skip(p.type);
@@ -345,7 +363,8 @@ void check_elements(const Header& h, Text& t) {
     } else if (e.name == "face" || e.name == "tristrips") {
       const int k = e.find("vertex_indices") >= 0 ? e.find("vertex_indices") : e.find("vertex_index");
       if (k < 0 || !e.props[k].list) t.fail("bad header: " + e.name + " element has no vertex_indices list");
-      if (!is_integer(e.props[k].type)) t.fail("bad header: " + e.name + " indices must be of an integer type");
+      if (!is_integer(e.props[k].type))
+        t.fail("bad header: " + e.name + " indices must be of an integer type");
     }
   }
 }
@@ -364,7 +383,8 @@ TriMesh parse_ply(std::string_view data, const std::string& name) {
     return read_body(b, h, t);
   }
   const auto* begin = reinterpret_cast<const unsigned char*>(data.data());
-  BinaryBody b{begin, reinterpret_cast<const unsigned char*>(t.p), begin + data.size(), h.format == Format::big, name};
+  BinaryBody b{begin, reinterpret_cast<const unsigned char*>(t.p), begin + data.size(),
+               h.format == Format::big, name};
   return read_body(b, h, t);
 }
 

@@ -72,10 +72,12 @@ TriMesh parse_binary(std::string_view data, const std::string& name) {
   const uint64_t need = 84 + 50 * static_cast<uint64_t>(n);
   if (need > data.size()) {
     if (n > (data.size() - 84) / 50 + 1)
-      fail_at_byte(name, 80, "triangle count " + std::to_string(n) + " cannot fit in " +
-                                 std::to_string(data.size()) + " bytes");
-    fail_at_byte(name, data.size(), "file ends inside triangle " + std::to_string((data.size() - 84) / 50) +
-                                        " of " + std::to_string(n));
+      fail_at_byte(
+          name, 80,
+          "triangle count " + std::to_string(n) + " cannot fit in " + std::to_string(data.size()) + " bytes");
+    fail_at_byte(
+        name, data.size(),
+        "file ends inside triangle " + std::to_string((data.size() - 84) / 50) + " of " + std::to_string(n));
   }
   if (n > INT32_MAX / 3) fail_at_byte(name, 80, "too many triangles for 32-bit indices");
   TriMesh m;
@@ -117,7 +119,8 @@ TriMesh parse_ascii(std::string_view data, const std::string& name) {
       t.next_line();
       continue;
     }
-    if (!equals_lower(w, "facet")) t.fail("expected 'facet' or 'endsolid', found '" + std::string(w.substr(0, 40)) + "'");
+    if (!equals_lower(w, "facet"))
+      t.fail("expected 'facet' or 'endsolid', found '" + std::string(w.substr(0, 40)) + "'");
     t.next_line();  // the normal is ignored
     expect("outer");
     expect("loop");
