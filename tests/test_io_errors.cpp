@@ -147,6 +147,30 @@ TEST(StlErrors, BinaryAndAscii) {
   expect_error(text.substr(0, text.find("endloop")), "stl", ":7: ", "file ends inside facet 0");
 }
 
+TEST(AbsurdCounts, RefusedBeforeAllocating) {
+  // Counts far beyond what the file could hold: refused from the header alone (an allocation of that
+  // size would throw std::bad_alloc or exhaust memory instead).
+  expect_error("OFF\n2000000000 2000000000 0\n0 0 0\n", "off", ":2: ", "cannot fit");
+  expect_error("OFF\n9223372036854775807 1 0\n", "off", ":2: ", "cannot fit");
+  const std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1099511627776\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
+  expect_error(
+      ply + std::string(24, '\0'), "ply", ": byte " + std::to_string(ply.size()) + ": ",
+      "1099511627776 'vertex' elements (header line 3) need at least 12 bytes each, only 24 are left");
+  std::string stl = binary_stl("", tetra_tris(0.0));
+  stl[80] = stl[81] = stl[82] = stl[83] = '\xff';
+  expect_error(stl, "stl", ": byte 80: ", "triangle count 4294967295 cannot fit");
+  // A face list claiming four billion corners in a file of a few bytes.
+  Bytes b;
+  b.s =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty uchar x\nproperty uchar y\n"
+      "property uchar z\nelement face 1\nproperty list uint int vertex_indices\nend_header\n";
+  b.s += std::string(9, '\0');
+  b.put<uint32_t>(0xFFFFFFFFu).put<int32_t>(0).put<int32_t>(1).put<int32_t>(2);
+  expect_error(b.s, "ply", ": byte ", "file ends in face 0 of 1");
+}
+
 TEST(ReadMeshErrors, MissingFileUnknownExtensionDirectory) {
   const auto dir = std::filesystem::temp_directory_path() / ("mm_io_err_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir / "d.obj");
