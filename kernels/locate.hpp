@@ -2,7 +2,8 @@
 // supermesh triangle in which it can be projected by employing a ray-triangle intersection test").
 //
 // A ray from the origin through each query hits the chord triangle (Embree, single precision) whose
-// radial projection is the geodesic triangle holding the query. The hit is then CONFIRMED in double with
+// radial projection is the geodesic triangle holding the query; queries are taken in a Morton order and
+// traced as packets of 8 (rtcIntersect8). The hit is then CONFIRMED in double with
 // the exact predicate orient_sphere(q, a, b) >= 0 on the three edges; when it fails (Embree is not exact
 // at shared edges and vertices, or missed), a bounded walk across the violated edges (halfedge twins)
 // finds the containing face, and a scan of all faces backs the walk up.
@@ -37,12 +38,17 @@ class SphereLocator {
 
   // The containing face of direction q (q != 0), by the tie rule above.
   Location locate_one(const Vec3& q) const;
+  // out[order[j]] = locate_one(q[order[j]]) for j in [0, n), traced as Embree packets of 8 rays (fast
+  // when consecutive queries are close, as in coherent_order).
+  void locate_block(const Vec3* q, const uint32_t* order, size_t n, Location* out) const;
 
   const std::vector<Vec3>& sphere() const { return S_; }
   const std::vector<Tri>& faces() const { return F_; }
 
  private:
   int32_t embree_face(const Vec3& q) const;  // face hit by the ray, -1 on a miss
+  void embree_faces8(const Vec3* const* q, int n, int32_t* faces) const;  // n <= 8 rays at once
+  Location confirm(const Vec3& q, int32_t hit) const;  // exact test, walk, tie rule, barycentrics
   bool edge_tests(const Vec3& q, int32_t f, int s[3], double d[3]) const;
   int32_t walk(const Vec3& q, int32_t f, int s[3], double d[3]) const;
   int32_t lowest_containing(int32_t f, const int s[3]) const;

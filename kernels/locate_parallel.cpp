@@ -23,18 +23,9 @@ void locate(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vec
   }
   std::vector<uint32_t> order;
   coherent_order(queries, order);
-  std::vector<Vec3> sorted(queries.size());
-  std::vector<Location> found(queries.size());
   out.resize(queries.size());
-  const tbb::blocked_range<size_t> all(0, order.size(), 4096);
-  tbb::parallel_for(all, [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t j = r.begin(); j < r.end(); ++j) sorted[j] = queries[order[j]];
-  });
   tbb::parallel_for(tbb::blocked_range<size_t>(0, order.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t j = r.begin(); j < r.end(); ++j) found[j] = loc.locate_one(sorted[j]);
-  });
-  tbb::parallel_for(all, [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t j = r.begin(); j < r.end(); ++j) out[order[j]] = found[j];
+    loc.locate_block(queries.data(), order.data() + r.begin(), r.size(), out.data());
   });
 }
 

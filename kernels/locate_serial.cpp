@@ -79,6 +79,33 @@ int32_t SphereLocator::embree_face(const Vec3& q) const {
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? -1 : static_cast<int32_t>(rh.hit.primID);
 }
 
+void SphereLocator::embree_faces8(const Vec3* const* q, int n, int32_t* faces) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(32) RTCRayHit8 rh;
+  alignas(32) int valid[8];
+  for (int k = 0; k < 8; ++k) {
+    const Vec3& d = *q[k < n ? k : 0];
+    valid[k] = k < n ? -1 : 0;
+    rh.ray.org_x[k] = rh.ray.org_y[k] = rh.ray.org_z[k] = 0.0f;
+    rh.ray.dir_x[k] = static_cast<float>(d[0]);
+    rh.ray.dir_y[k] = static_cast<float>(d[1]);
+    rh.ray.dir_z[k] = static_cast<float>(d[2]);
+    rh.ray.tnear[k] = 0.0f;
+    rh.ray.tfar[k] = std::numeric_limits<float>::infinity();
+    rh.ray.time[k] = 0.0f;
+    rh.ray.mask[k] = 0xFFFFFFFFu;
+    rh.ray.id[k] = 0;
+    rh.ray.flags[k] = 0;
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect8(valid, static_cast<RTCScene>(scene_), &ctx, &rh);
+  for (int k = 0; k < n; ++k)
+    faces[k] = rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? -1 : static_cast<int32_t>(rh.hit.primID[k]);
+}
+
 namespace {
 
 // The exact sign of det[q, a, b] (= orient_sphere(q, a, b)) and its double value d, which is also the
@@ -145,10 +172,23 @@ int32_t SphereLocator::lowest_containing(int32_t f, const int s[3]) const {
   return best;
 }
 
-Location SphereLocator::locate_one(const Vec3& q) const {
+Location SphereLocator::locate_one(const Vec3& q) const { return confirm(q, embree_face(q)); }
+
+void SphereLocator::locate_block(const Vec3* q, const uint32_t* order, size_t n, Location* out) const {
+  int32_t hit[8];
+  const Vec3* packet[8];
+  for (size_t i = 0; i < n; i += 8) {
+    const int m = static_cast<int>(std::min<size_t>(8, n - i));
+    for (int k = 0; k < m; ++k) packet[k] = q + order[i + k];
+    embree_faces8(packet, m, hit);
+    for (int k = 0; k < m; ++k) out[order[i + k]] = confirm(*packet[k], hit[k]);
+  }
+}
+
+// The Embree hit is only where the walk starts: the answer is the same whatever it was.
+Location SphereLocator::confirm(const Vec3& q, int32_t hit) const {
   int s[3];
   double d[3];
-  const int32_t hit = embree_face(q);
   int32_t f = walk(q, hit < 0 ? 0 : hit, s, d);
   if (f < 0) {  // backstop: the first face that contains q is already the lowest one
     const auto nf = static_cast<int32_t>(F_.size());
@@ -212,12 +252,8 @@ void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& ord
 void locate_serial(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vector<Location>& out) {
   std::vector<uint32_t> order;
   coherent_order(queries, order);
-  std::vector<Vec3> sorted(queries.size());
-  std::vector<Location> found(queries.size());
-  for (size_t j = 0; j < order.size(); ++j) sorted[j] = queries[order[j]];
-  for (size_t j = 0; j < order.size(); ++j) found[j] = loc.locate_one(sorted[j]);
   out.resize(queries.size());
-  for (size_t j = 0; j < order.size(); ++j) out[order[j]] = found[j];
+  loc.locate_block(queries.data(), order.data(), order.size(), out.data());
 }
 
 }  // namespace mm
