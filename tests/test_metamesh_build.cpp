@@ -224,10 +224,21 @@ TEST(Metamesh, CoincidentPointsTerminate) {
   EXPECT_TRUE(validate_sphere_embedding(S, F).ok()) << validate_sphere_embedding(S, F).summary();
   const std::vector<int32_t> twin_again = build_halfedges(F, static_cast<int32_t>(S.size())).twin;
   EXPECT_EQ(twin, twin_again);
-  for (size_t i = 0; i < P.size(); ++i) {
-    const Tri& t = F[loc[i]];
-    EXPECT_TRUE(orient_sphere(P[i], S[t[0]], S[t[1]]) >= 0 && orient_sphere(P[i], S[t[1]], S[t[2]]) >= 0 &&
-                orient_sphere(P[i], S[t[2]], S[t[0]]) >= 0);
+  auto contains = [&](int32_t f, const Vec3& q) {
+    const Tri& t = F[f];
+    return orient_sphere(q, S[t[0]], S[t[1]]) >= 0 && orient_sphere(q, S[t[1]], S[t[2]]) >= 0 &&
+           orient_sphere(q, S[t[2]], S[t[0]]) >= 0;
+  };
+  for (size_t i = 0; i < P.size(); ++i) EXPECT_TRUE(contains(loc[i], P[i])) << "point " << i;
+  // The refined mesh has faces far below float resolution near the pair: Embree's hits there are
+  // arbitrary, the exact walk must still find the lowest containing face.
+  std::vector<Vec3> Q = P;
+  Q.insert(Q.end(), S.begin(), S.end());
+  locate(SphereLocator(S, F), Q, where);
+  for (size_t i = 0; i < Q.size(); ++i) {
+    int32_t lowest = 0;
+    while (!contains(lowest, Q[i])) ++lowest;
+    ASSERT_EQ(where[i].face, lowest) << "query " << i;
   }
 }
 
