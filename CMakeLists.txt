@@ -64,7 +64,7 @@ mm_add_module(simplify DEPS mm_core)
 mm_add_module(sphere   KERNELS flatten split relax DEPS mm_simplify mm_check embree)
 mm_add_module(warp     KERNELS rbf DEPS mm_core nanoflann::nanoflann nlohmann_json::nlohmann_json)
 mm_add_module(metamesh KERNELS locate DEPS mm_core embree)
-mm_add_module(morph    DEPS mm_io mm_check mm_sphere mm_warp mm_metamesh nlohmann_json::nlohmann_json)
+mm_add_module(morph    DEPS mm_io mm_check mm_gen mm_sphere mm_warp mm_metamesh nlohmann_json::nlohmann_json)
 mm_add_module(batch    DEPS mm_morph)
 
 # The command line tool.
@@ -72,7 +72,7 @@ file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(metamorph ${cli_srcs})
 target_link_libraries(metamorph PRIVATE mm_batch mm_gen CLI11::CLI11 nlohmann_json::nlohmann_json)
 
-# Tests: tests/test_<module>_*.cpp is one executable linked with mm_<module> (or mm_morph for "cli").
+# Tests: tests/test_<module>_*.cpp is one executable linked with mm_<module>; *_cli* tests run the binary.
 enable_testing()
 include(GoogleTest)
 file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
@@ -83,7 +83,7 @@ foreach(src IN LISTS test_srcs)
   target_link_libraries(${exe} PRIVATE mm_${module} mm_gen mm_io mm_check GTest::gtest GTest::gtest_main)
   target_compile_definitions(${exe} PRIVATE MM_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
                                             MM_CLI="$<TARGET_FILE:metamorph>")
-  if(module STREQUAL "cli")
+  if(exe MATCHES "_cli")  # tests that run the metamorph binary
     add_dependencies(${exe} metamorph)
   endif()
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

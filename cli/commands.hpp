@@ -23,6 +23,9 @@ struct Register {
   }
 };
 
+// The main job with no arguments: morph the built-in default pair (cli/cmd_morph.cpp).
+int run_default();
+
 // --threads N and --serial, shared by every command; returns the Exec the flags fill in.
 void add_exec_options(CLI::App& sub, Exec& exec);
 

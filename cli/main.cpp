@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   std::sort(list.begin(), list.end(), [](const Command& a, const Command& b) { return a.order < b.order; });
   for (const Command& c : list) c.setup(app, &status);
   try {
+    if (argc == 1) return run_default();
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -1,0 +1,82 @@
+// metamorph batch MANIFEST -o DIR [--jobs J] [--shard K/N] [--resume], and
+// metamorph batch-merge SHARD/batch.json... -o merged.json.
+#include <csignal>
+#include <fstream>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "engine/batch/batch.hpp"
+#include "engine/core/error.hpp"
+
+namespace mm::cli {
+namespace {
+
+struct BatchArgs {
+  std::string manifest, out, shard = "1/1";
+  BatchOptions opt;
+  bool quiet = false;
+};
+
+extern "C" void on_sigint(int) {
+  batch_stop_flag() = true;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+int run(BatchArgs& a) {
+  const size_t slash = a.shard.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    a.opt.shard_k = std::stoi(a.shard.substr(0, slash));
+    a.opt.shard_n = std::stoi(a.shard.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw InputError("--shard '" + a.shard + "': expected K/N, e.g. 2/4");
+  }
+  a.opt.progress = !a.quiet;
+  ThreadScope threads(a.opt.morph.exec);
+  std::signal(SIGINT, on_sigint);
+  const nlohmann::json s = run_batch(a.manifest, a.out, a.opt);
+  std::signal(SIGINT, SIG_DFL);
+  const nlohmann::json& t = s["totals"];
+  std::cout << "batch: " << t["ok"] << " ok, " << t["failed"] << " failed, " << t["interrupted"]
+            << " interrupted of " << t["pairs"] << " pairs in " << t["seconds"].get<double>() << " s ("
+            << t["pairs_per_minute"].get<double>() << " pairs/min, peak " << t["peak_memory_mb"].get<double>()
+            << " MB); summary in " << a.out << "/batch.json\n";
+  for (const nlohmann::json& p : s["pairs"])
+    if (p["status"] == "failed") std::cout << "  failed: " << p["name"].get<std::string>() << ": " << p["error"].get<std::string>() << "\n";
+  if (t["interrupted"].get<int64_t>() > 0) return 130;
+  return t["failed"].get<int64_t>() > 0 ? 1 : 0;
+}
+
+Register reg(50, [](CLI::App& app, int* status) {
+  auto a = std::make_shared<BatchArgs>();
+  CLI::App* sub = app.add_subcommand("batch", "morph every pair of a manifest into DIR/NAME/");
+  sub->add_option("manifest", a->manifest, "manifest JSON: {\"pairs\": [{\"name\", \"source\", \"target\", ...}]}")
+      ->required();
+  sub->add_option("-o,--output", a->out, "output folder")->required();
+  sub->add_option("--jobs", a->opt.jobs, "pairs morphed at once (0: chosen from the input sizes)")
+      ->capture_default_str();
+  sub->add_option("--shard", a->shard, "take shard K of N of the manifest (K/N, 1-based)")->capture_default_str();
+  sub->add_flag("--resume", a->opt.resume, "skip pairs whose output is complete");
+  sub->add_flag("--quiet", a->quiet, "no progress lines on stderr");
+  add_exec_options(*sub, a->opt.morph.exec);
+  sub->callback([a, status] { *status = run(*a); });
+});
+
+Register merge(51, [](CLI::App& app, int* status) {
+  auto inputs = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand("batch-merge", "join the batch.json files of a batch's shards");
+  sub->add_option("inputs", *inputs, "batch.json of each shard")->required();
+  sub->add_option("-o,--output", *out, "merged summary")->required();
+  sub->callback([inputs, out, status] {
+    const nlohmann::json m = merge_batches(*inputs);
+    std::ofstream f(*out);
+    f << m.dump(2) << "\n";
+    if (!f) throw Error(*out + ": write failed");
+    std::cout << "merged " << inputs->size() << " shards: " << m["totals"]["pairs"] << " pairs\n";
+    *status = m["totals"]["failed"].get<int64_t>() > 0 ? 1 : 0;
+  });
+});
+
+}  // namespace
+}  // namespace mm::cli

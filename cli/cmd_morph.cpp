@@ -1,0 +1,68 @@
+// metamorph morph SOURCE TARGET [--features F.json] [--frames N] -o DIR, and the default job (no
+// arguments): the built-in pair, Spot (tests/data/models/spot.obj, CC0) into the generated octopus.
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "engine/morph/morph.hpp"
+
+namespace mm::cli {
+namespace {
+
+struct MorphArgs {
+  std::string source, target, features, out, topology = "metamesh";
+  int32_t frames = 30;
+  MorphOptions opt;
+};
+
+void add_morph_options(CLI::App& sub, MorphArgs& a) {
+  sub.add_option("--features", a.features, "feature pairs (JSON: {\"pairs\": [{\"source\": i, \"target\": j}]})");
+  sub.add_option("--frames", a.frames, "frames to write, t = 0 and t = 1 included")->capture_default_str();
+  sub.add_option("--topology", a.topology, "metamesh | source | target")->capture_default_str();
+  sub.add_option("--steps", a.opt.warp.steps, "RBF warp steps K (paper: 10-100)")->capture_default_str();
+  sub.add_option("--radius", a.opt.warp.radius, "RBF support radius (chord length on the unit sphere)")
+      ->capture_default_str();
+  sub.add_option("--coarse", a.opt.sphere.max_coarse, "largest coarse mesh handed to curvature flattening")
+      ->capture_default_str();
+  sub.add_flag("--no-relax", [&a](int64_t) { a.opt.sphere.relax = false; }, "skip the spherical relaxation");
+  sub.add_option("--error-samples", a.opt.error_samples, "area samples per side for the approximation errors")
+      ->capture_default_str();
+  add_exec_options(sub, a.opt.exec);
+}
+
+int run(MorphArgs& a) {
+  ThreadScope threads(a.opt.exec);
+  a.opt.features = a.features;
+  a.opt.frames = a.frames;
+  a.opt.topology = parse_topology(a.topology);
+  const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.out, [](const std::string& stage) {
+    std::cerr << "metamorph: " << stage << "\n";
+  });
+  std::cout << "morph " << a.source << " -> " << a.target << ": " << r["morph"]["vertices"] << " vertices, "
+            << r["morph"]["faces"] << " faces (" << a.topology << "), " << a.frames << " frames, "
+            << r["seconds"]["total"].get<double>() << " s\n"
+            << "result in " << a.out << "/ (meta_source.obj, meta_target.obj, frames/, report.json)\n";
+  return 0;
+}
+
+Register reg(40, [](CLI::App& app, int* status) {
+  auto a = std::make_shared<MorphArgs>();
+  CLI::App* sub = app.add_subcommand("morph", "morph SOURCE into TARGET and write the frames");
+  sub->add_option("source", a->source, "source mesh (OBJ, OFF, PLY, STL; or gen:SHAPE)")->required();
+  sub->add_option("target", a->target, "target mesh")->required();
+  sub->add_option("-o,--output", a->out, "output folder")->required();
+  add_morph_options(*sub, *a);
+  sub->callback([a, status] { *status = run(*a); });
+});
+
+}  // namespace
+
+int run_default() {
+  MorphArgs a;
+  a.source = std::string(MM_SOURCE_DIR) + "/tests/data/models/spot.obj";
+  a.target = "gen:octopus";
+  a.out = "out/default-morph";
+  std::cout << "metamorph: no arguments, morphing the built-in pair (Spot into a generated octopus)\n";
+  return run(a);
+}
+
+}  // namespace mm::cli

@@ -1,0 +1,56 @@
+// Batch morphing of many pairs (the users' high-resolution batches): a manifest of pairs, each morphed by
+// morph_files into DIR/NAME/ (whole or not at all), failures isolated and recorded, resumable, shardable
+// across machines, summed up in DIR/batch.json.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/morph/morph.hpp"
+
+namespace mm {
+
+struct BatchPair {
+  std::string name;                       // output folder name under DIR
+  std::string source, target, features;  // resolved paths (relative ones against the manifest's folder)
+  int32_t frames = 30;
+  Topology topology = Topology::Metamesh;
+};
+
+// Reads a manifest: {"pairs": [{"name", "source", "target", "features"?, "frames"?, "topology"?}, ...]}
+// (or the bare array). Throws mm::ReadError if it cannot be read, mm::InputError for bad JSON, a missing
+// key, a wrong type, an unsafe or duplicate name (the message names the manifest and the entry).
+std::vector<BatchPair> read_manifest(const std::string& path);
+
+// Shard K of N (1 <= K <= N): the pairs whose manifest position i satisfies i % N == K - 1. The N shards of
+// a manifest partition it exactly.
+std::vector<BatchPair> shard(const std::vector<BatchPair>& pairs, int32_t k, int32_t n);
+
+struct BatchOptions {
+  int32_t jobs = 0;          // pairs morphed at once (0: chosen from the inputs' sizes)
+  bool resume = false;       // skip pairs whose output is complete and valid
+  int32_t shard_k = 1, shard_n = 1;
+  MorphOptions morph;        // frames/topology/features are taken per pair from the manifest
+  bool progress = true;      // progress line on stderr
+};
+
+// Set to true (e.g. by a SIGINT handler) to stop: no new pair starts, running pairs stop at their next
+// stage boundary, their partial outputs are removed, batch.json records them as interrupted.
+std::atomic<bool>& batch_stop_flag();
+
+// Runs the batch and writes out_dir/batch.json; returns it. Never throws for a failing pair.
+nlohmann::json run_batch(const std::string& manifest, const std::filesystem::path& out_dir,
+                         const BatchOptions& opt);
+
+// Joins shard summaries into one (pairs concatenated, totals recomputed). Throws mm::InputError when two
+// shards report the same pair.
+nlohmann::json merge_batches(const std::vector<std::string>& batch_json_paths);
+
+// True when out_dir/NAME holds a complete morph output for `pair` (report.json parses, names the same
+// inputs and options, and every file it lists exists).
+bool output_complete(const std::filesystem::path& pair_dir, const BatchPair& pair);
+
+}  // namespace mm

@@ -1,0 +1,262 @@
+#include "engine/morph/morph.hpp"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "engine/check/hausdorff.hpp"
+#include "engine/check/prepare_input.hpp"
+#include "engine/core/error.hpp"
+#include "engine/core/timer.hpp"
+#include "engine/gen/shapes.hpp"
+#include "engine/io/mesh_io.hpp"
+#include "engine/morph/interpolate.hpp"
+#include "engine/morph/staging_dir.hpp"
+#include "engine/simplify/normalize.hpp"
+#include "engine/warp/features.hpp"
+
+namespace mm {
+namespace {
+
+using Side = MorphSide;
+
+// A path "gen:NAME" or "gen:NAME:RES" names a generated shape (engine/gen/shapes.hpp).
+TriMesh read_input(const std::string& path) {
+  if (path.rfind("gen:", 0) != 0) return read_mesh(path);
+  const std::string spec = path.substr(4);
+  const size_t colon = spec.find(':');
+  int res = 0;
+  if (colon != std::string::npos) {
+    try {
+      res = std::stoi(spec.substr(colon + 1));
+    } catch (const std::exception&) {
+      throw InputError(path + ": the resolution after the shape name is not a number");
+    }
+  }
+  return make_shape(spec.substr(0, colon), res);
+}
+
+void load(Side& s) {
+  Timer t;
+  s.in = prepare_input(read_input(s.path), s.path);
+  s.t_read = t.seconds();
+}
+
+void parameterize(Side& s, const SphereOptions& opt) {
+  TriMesh n = s.in.mesh;
+  s.pose = pca_pose(n.V, n.F);
+  apply_pose(s.pose, n.V);
+  s.sphere = sphere_map(n, opt);
+}
+
+// The sphere of one input, in the file's own vertex order and faces (dropped vertices at the origin).
+TriMesh sphere_in_file_order(const Side& s) {
+  TriMesh out;
+  out.V.assign(s.in.from_file.size(), Vec3::Zero());
+  for (size_t i = 0; i < s.in.to_file.size(); ++i) out.V[s.in.to_file[i]] = s.sphere.S[i];
+  out.F = s.in.mesh.F;
+  for (Tri& t : out.F)
+    for (int32_t& v : t) v = s.in.to_file[v];
+  return out;
+}
+
+void write_frames(const std::filesystem::path& dir, const TriMesh& start, const std::vector<Vec3>& end,
+                  int32_t frames, const Exec& exec) {
+  std::filesystem::create_directories(dir);
+  auto one = [&](int32_t i, TriMesh& buf) {
+    const double t = frames == 1 ? 0.0 : double(i) / double(frames - 1);
+    interpolate(start.V, end, t, buf.V);
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.obj", i);
+    write_mesh((dir / name).string(), buf);
+  };
+  if (exec.serial) {
+    TriMesh buf{{}, start.F};
+    for (int32_t i = 0; i < frames; ++i) one(i, buf);
+  } else {
+    tbb::parallel_for(0, frames, [&](int32_t i) {
+      thread_local TriMesh buf;
+      buf.F = start.F;
+      one(i, buf);
+    });
+  }
+}
+
+nlohmann::json side_json(const Side& s) {
+  return {{"path", s.path},
+          {"vertices", s.in.mesh.num_vertices()},
+          {"faces", s.in.mesh.num_faces()},
+          {"warnings", s.in.warnings},
+          {"read_seconds", s.t_read},
+          {"sphere", s.sphere.report.to_json()}};
+}
+
+}  // namespace
+
+Topology parse_topology(const std::string& s) {
+  if (s == "metamesh") return Topology::Metamesh;
+  if (s == "source") return Topology::Source;
+  if (s == "target") return Topology::Target;
+  throw InputError("unknown topology '" + s + "' (metamesh, source or target)");
+}
+
+const char* to_string(Topology t) {
+  switch (t) {
+    case Topology::Metamesh: return "metamesh";
+    case Topology::Source: return "source";
+    case Topology::Target: return "target";
+  }
+  return "?";
+}
+
+MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
+                               const ProgressFn& progress) {
+  auto stage = [&](const char* name) {
+    if (progress) progress(name);
+  };
+  const Exec& exec = opt.exec;
+  SphereOptions sphere_opt = opt.sphere;
+  sphere_opt.exec = exec;
+  WarpOptions warp_opt = opt.warp;
+  warp_opt.exec = exec;
+  MetameshOptions meta_opt = opt.metamesh;
+  meta_opt.exec = exec;
+
+  MorphComputation c;
+  Side &src = c.src, &tgt = c.tgt;
+  src.path = source;
+  tgt.path = target;
+  stage("read");
+  Timer t;
+  // Both inputs are independent until the warp: the parallel path runs them side by side.
+  auto both = [&](auto&& f) {
+    if (exec.serial) {
+      f(src);
+      f(tgt);
+    } else {
+      tbb::task_group g;
+      g.run([&] { f(src); });
+      f(tgt);
+      g.wait();
+    }
+  };
+  both(load);
+  c.t_read = t.seconds();
+
+  if (!opt.features.empty())
+    c.pairs = read_features(opt.features, FeatureSide{"source", &src.in.mesh.V, &src.in.from_file},
+                            FeatureSide{"target", &tgt.in.mesh.V, &tgt.in.from_file}, c.feature_warnings);
+
+  stage("sphere");
+  t.reset();
+  both([&](Side& s) { parameterize(s, sphere_opt); });
+  c.t_sphere = t.seconds();
+
+  stage("warp");
+  t.reset();
+  c.warp = warp_embeddings(src.sphere.S, src.in.mesh.F, tgt.sphere.S, tgt.in.mesh.F, c.pairs, warp_opt);
+  c.t_warp = t.seconds();
+  c.warped_src = validate_sphere_embedding(src.sphere.S, src.in.mesh.F, exec);
+  c.warped_tgt = validate_sphere_embedding(tgt.sphere.S, tgt.in.mesh.F, exec);
+  if (!c.warped_src.ok() || !c.warped_tgt.ok())
+    throw Error("warped embedding invalid: source " + c.warped_src.summary() + "; target " +
+                c.warped_tgt.summary());
+  for (const FeaturePair& p : c.pairs)
+    c.residual = std::max(c.residual, (src.sphere.S[p.source] - tgt.sphere.S[p.target]).norm());
+
+  stage("metamesh");
+  t.reset();
+  if (opt.topology == Topology::Metamesh) {
+    Metamesh m = build_metamesh(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, meta_opt);
+    c.metamesh_report = nlohmann::json::parse(m.report.to_json());
+    c.start.F = std::move(m.F);
+    c.start.V = std::move(m.source_pos);
+    c.end = std::move(m.target_pos);
+  } else if (opt.topology == Topology::Source) {
+    c.start = src.in.mesh;
+    c.end = map_to_surface(src.sphere.S, tgt.sphere.S, tgt.in.mesh, exec);
+  } else {
+    c.start.F = tgt.in.mesh.F;
+    c.start.V = map_to_surface(tgt.sphere.S, src.sphere.S, src.in.mesh, exec);
+    c.end = tgt.in.mesh.V;
+  }
+  c.t_meta = t.seconds();
+  return c;
+}
+
+nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
+                           const std::filesystem::path& out_dir, const ProgressFn& progress) {
+  auto stage = [&](const char* name) {
+    if (progress) progress(name);
+  };
+  Timer total, t;
+  const Exec& exec = opt.exec;
+  if (opt.frames < 0) throw InputError("--frames must be >= 0");
+  MorphComputation c = compute_morph(source, target, opt, progress);
+  const Side &src = c.src, &tgt = c.tgt;
+  const TriMesh& start = c.start;
+  const std::vector<Vec3>& end = c.end;
+
+  nlohmann::json errors = nlohmann::json::object();
+  double t_error = 0.0;
+  if (opt.error_samples > 0) {
+    stage("error");
+    t.reset();
+    HausdorffOptions h;
+    h.samples = opt.error_samples;
+    const TriMesh end_mesh{end, start.F};
+    errors["source_hausdorff_relative"] = hausdorff_relative(src.in.mesh, start, h, exec);
+    errors["target_hausdorff_relative"] = hausdorff_relative(tgt.in.mesh, end_mesh, h, exec);
+    t_error = t.seconds();
+  }
+
+  stage("write");
+  t.reset();
+  StagingDir out(out_dir);
+  write_mesh((out.path() / "meta_source.obj").string(), start);
+  write_mesh((out.path() / "meta_target.obj").string(), TriMesh{end, start.F});
+  write_mesh((out.path() / "sphere_source.obj").string(), sphere_in_file_order(src));
+  write_mesh((out.path() / "sphere_target.obj").string(), sphere_in_file_order(tgt));
+  if (opt.frames > 0) write_frames(out.path() / "frames", start, end, opt.frames, exec);
+  const double t_write = t.seconds();
+
+  nlohmann::json report = {
+      {"source", side_json(src)},
+      {"target", side_json(tgt)},
+      {"options",
+       {{"features", opt.features},
+        {"frames", opt.frames},
+        {"topology", to_string(opt.topology)},
+        {"serial", exec.serial},
+        {"threads", exec.threads}}},
+      {"features", {{"pairs", c.pairs.size()}, {"warnings", c.feature_warnings}, {"max_residual", c.residual}}},
+      {"warp", c.warp.to_json()},
+      {"warped_validity",
+       {{"source", c.warped_src.summary()}, {"target", c.warped_tgt.summary()}}},
+      {"morph",
+       {{"topology", to_string(opt.topology)},
+        {"vertices", start.num_vertices()},
+        {"faces", start.num_faces()},
+        {"source_plus_target_vertices", src.in.mesh.num_vertices() + tgt.in.mesh.num_vertices()}}},
+      {"metamesh", c.metamesh_report},
+      {"approximation_error", errors},
+      {"seconds",
+       {{"read", c.t_read},
+        {"sphere", c.t_sphere},
+        {"warp", c.t_warp},
+        {"metamesh", c.t_meta},
+        {"error", t_error},
+        {"write", t_write},
+        {"total", total.seconds()}}}};
+  {
+    std::ofstream f(out.path() / "report.json");
+    f << report.dump(2) << "\n";
+    if (!f) throw Error((out.path() / "report.json").string() + ": write failed");
+  }
+  out.commit();
+  return report;
+}
+
+}  // namespace mm

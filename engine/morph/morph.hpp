@@ -1,0 +1,77 @@
+// The whole framework of the paper (Fig. 1) on two files: read and validate both inputs, PCA pose (3.1),
+// spherical parameterization (3.2-3.3), feature alignment and RBF warping (3.4), the pseudo-metamesh
+// (3.5), linear interpolation (3.6) and the output folder. The folder appears whole or not at all.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "engine/core/exec.hpp"
+#include "engine/check/prepare_input.hpp"
+#include "engine/metamesh/map_to_surface.hpp"
+#include "engine/metamesh/metamesh.hpp"
+#include "engine/simplify/normalize.hpp"
+#include "engine/sphere/sphere_map.hpp"
+#include "engine/warp/warp.hpp"
+
+namespace mm {
+
+// metamesh: the paper's pseudo-metamesh (default). source / target: the morph on that input's own mesh
+// and vertex order, its vertices mapped onto the other surface through the spherical correspondence.
+enum class Topology { Metamesh, Source, Target };
+
+struct MorphOptions {
+  std::string features;       // feature-pair JSON file; empty: none (PCA frames align the spheres)
+  int32_t frames = 30;        // frames written, t = 0 and t = 1 included (0: none)
+  Topology topology = Topology::Metamesh;
+  SphereOptions sphere;
+  WarpOptions warp;
+  MetameshOptions metamesh;
+  int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
+  Exec exec;                       // overrides the exec of every stage
+};
+
+// Called at the start of each stage ("read", "sphere", "warp", "metamesh", "write", ...).
+using ProgressFn = std::function<void(const std::string& stage)>;
+
+// One input through stages 3.1-3.4.
+struct MorphSide {
+  std::string path;
+  MorphInput in;          // validated mesh, input coordinates
+  PoseTransform pose;     // 3.1
+  SphereResult sphere;    // 3.3, warped in place by 3.4
+  double t_read = 0.0;
+};
+
+// Everything the morph computes before writing: the two sides, the warp, and the morph itself as
+// faces with start positions (t = 0) and end positions (t = 1).
+struct MorphComputation {
+  MorphSide src, tgt;
+  std::vector<FeaturePair> pairs;
+  std::vector<std::string> feature_warnings;
+  WarpReport warp;
+  SphereValidity warped_src, warped_tgt;
+  double residual = 0.0;  // largest sphere distance of a feature pair after the warp
+  TriMesh start;
+  std::vector<Vec3> end;
+  nlohmann::json metamesh_report;
+  double t_read = 0, t_sphere = 0, t_warp = 0, t_meta = 0;
+};
+
+// Stages 3.1-3.6 in memory.
+MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
+                               const ProgressFn& progress = {});
+
+// Morphs SOURCE into TARGET and writes out_dir (see README: meta_source.obj, meta_target.obj,
+// sphere_source.obj, sphere_target.obj, frames/frame_NNNN.obj, report.json). Returns the report.
+// Throws mm::ReadError / mm::InputError for bad inputs and mm::Error when a stage cannot finish; nothing
+// is left at out_dir then.
+nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
+                           const std::filesystem::path& out_dir, const ProgressFn& progress = {});
+
+Topology parse_topology(const std::string& s);
+const char* to_string(Topology t);
+
+}  // namespace mm

@@ -1,0 +1,135 @@
+// The complete morph (paper 3.1-3.6) on generated inputs: output folder contents, exactness at t = 1,
+// approximation at t = 0, feature coincidence, topology modes, atomic output, determinism.
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include "engine/check/hausdorff.hpp"
+#include "engine/core/error.hpp"
+#include "engine/morph/morph.hpp"
+#include "tests/morph_fixtures.hpp"
+
+using namespace mm;
+namespace fs = std::filesystem;
+
+namespace {
+
+MorphOptions small_options() {
+  MorphOptions o;
+  o.frames = 5;
+  o.error_samples = 20000;
+  return o;
+}
+
+// The source: a bumpy icosphere written to a file; the target: the generated U capsule.
+struct Inputs {
+  fs::path dir = test::temp_dir("morph");
+  std::string source = (dir / "blob.obj").string();
+  std::string target = "gen:u-capsule:10";
+  Inputs() {
+    TriMesh m = make_icosphere(3);
+    for (Vec3& p : m.V) p *= 1.0 + 0.2 * std::sin(3 * p.x()) * std::cos(2 * p.y());
+    write_mesh(source, m);
+  }
+};
+
+}  // namespace
+
+TEST(Morph, WritesAWholeMorph) {
+  Inputs in;
+  const fs::path out = in.dir / "out";
+  const nlohmann::json r = morph_files(in.source, in.target, small_options(), out);
+  for (const char* f : {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj", "report.json"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  for (int i = 0; i < 5; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.obj", i);
+    EXPECT_TRUE(fs::is_regular_file(out / "frames" / name)) << name;
+  }
+  const TriMesh src = read_mesh(in.source), tgt = make_shape("u-capsule", 10);
+  const TriMesh m0 = read_mesh((out / "meta_source.obj").string());
+  const TriMesh m1 = read_mesh((out / "meta_target.obj").string());
+  const TriMesh f0 = read_mesh((out / "frames/frame_0000.obj").string());
+  const TriMesh f4 = read_mesh((out / "frames/frame_0004.obj").string());
+  EXPECT_EQ(m0.F, m1.F);
+  EXPECT_EQ(f0.V, m0.V);
+  EXPECT_EQ(f4.V, m1.V);
+  HausdorffOptions h;
+  h.samples = 20000;
+  EXPECT_LT(hausdorff_relative(tgt, m1, h), 1e-6);  // t = 1 is the target surface
+  EXPECT_LT(hausdorff_relative(src, m0, h), 0.02);  // t = 0 approximates the source
+  // The sphere outputs keep the inputs' own vertex order and faces.
+  const TriMesh s0 = read_mesh((out / "sphere_source.obj").string());
+  EXPECT_EQ(s0.F, src.F);
+  EXPECT_TRUE(validate_sphere_embedding(s0.V, s0.F).ok());
+  EXPECT_GE(r["morph"]["vertices"].get<int64_t>(), tgt.num_vertices());
+}
+
+TEST(Morph, FeaturesCoincideAfterTheWarp) {
+  Inputs in;
+  const fs::path feats = in.dir / "features.json";
+  // Extremes along x of each side: the first, and the last vertex, as index pairs.
+  test::write_text(feats, R"({"pairs": [{"name": "a", "source": 0, "target": 0},
+                                        {"name": "b", "source": 100, "target": 200},
+                                        {"name": "c", "source": 400, "target": 50}]})");
+  MorphOptions o = small_options();
+  o.features = feats.string();
+  o.frames = 0;
+  const MorphComputation c = compute_morph(in.source, in.target, o);
+  ASSERT_EQ(c.pairs.size(), 3u);
+  for (const FeaturePair& p : c.pairs) EXPECT_LE((c.src.sphere.S[p.source] - c.tgt.sphere.S[p.target]).norm(), 1e-9);
+  EXPECT_TRUE(c.warped_src.ok()) << c.warped_src.summary();
+  EXPECT_TRUE(c.warped_tgt.ok()) << c.warped_tgt.summary();
+}
+
+TEST(Morph, SourceTopologyKeepsTheSourceMesh) {
+  Inputs in;
+  MorphOptions o = small_options();
+  o.topology = Topology::Source;
+  const MorphComputation c = compute_morph(in.source, in.target, o);
+  const TriMesh src = read_mesh(in.source);
+  EXPECT_EQ(c.start.V, src.V);
+  EXPECT_EQ(c.start.F, src.F);
+  HausdorffOptions h;
+  h.samples = 0;
+  // Every mapped vertex lies on the target surface.
+  EXPECT_LT(hausdorff_one_sided(TriMesh{c.end, c.start.F}, make_shape("u-capsule", 10), h).max, 1e-9);
+}
+
+TEST(Morph, FailedRunLeavesNothing) {
+  Inputs in;
+  const fs::path bad = in.dir / "open.obj";
+  test::write_open_mesh(bad);
+  const fs::path out = in.dir / "never";
+  EXPECT_THROW(morph_files(in.source, bad.string(), small_options(), out), InputError);
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(in.dir))
+    EXPECT_EQ(e.path().filename().string().find(".never.tmp"), std::string::npos) << e.path();
+}
+
+TEST(Morph, ParallelResultDoesNotDependOnThreadCount) {
+  Inputs in;
+  MorphOptions o = small_options();
+  o.exec = Exec{false, 0};
+  MorphComputation a, b;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    a = compute_morph(in.source, in.target, o);
+  }
+  b = compute_morph(in.source, in.target, o);
+  EXPECT_EQ(a.start.F, b.start.F);
+  EXPECT_EQ(a.start.V, b.start.V);
+  EXPECT_EQ(a.end, b.end);
+  EXPECT_EQ(a.src.sphere.S, b.src.sphere.S);
+}
+
+TEST(Morph, SerialPathGivesAValidMorphToo) {
+  Inputs in;
+  MorphOptions o = small_options();
+  o.exec = Exec{true, 0};
+  const MorphComputation c = compute_morph(in.source, in.target, o);
+  EXPECT_TRUE(c.warped_src.ok());
+  EXPECT_TRUE(c.warped_tgt.ok());
+  EXPECT_GT(c.start.num_faces(), 0);
+}
