@@ -7,6 +7,7 @@
 #include <random>
 
 #include "engine/core/error.hpp"
+#include "engine/core/halfedges.hpp"
 #include "engine/warp/warp.hpp"
 #include "kernels/predicates.hpp"
 #include "test_warp_shapes.hpp"
@@ -85,6 +86,7 @@ TEST(Warp, FoldOversTriggerSmallerSteps) {
   WarpOptions opt;
   opt.steps = 1;
   opt.radius = 0.35;
+  opt.max_held_fraction = 0.0;  // halving only
   const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt);
   EXPECT_GT(rep.source.retries + rep.target.retries, 0);
   EXPECT_GT(rep.source.steps, 1);
@@ -102,6 +104,44 @@ TEST(Warp, FoldOversTriggerSmallerSteps) {
     EXPECT_NE(m.find("folds over at step 1"), std::string::npos) << m;
     EXPECT_NE(m.find("flipped"), std::string::npos) << m;
   }
+}
+
+TEST(Warp, SliversAreRepairedByHoldingVertices) {
+  // Long slivers (a vertex pushed almost onto the opposite edge) cannot follow a curved deformation:
+  // halving never helps, holding their vertices back does.
+  Case c = make_case(6, 0.35, 0.0);
+  const Halfedges he = build_halfedges(c.b.F, c.b.num_vertices());
+  std::vector<uint8_t> used(c.Sb.size(), 0);
+  for (const FeaturePair& p : c.pairs) used[p.target] = 1;
+  int slivers = 0;
+  for (int32_t h = 0; h < he.num_halfedges() && slivers < 8; h += 37) {
+    const int32_t a = he.from(h), b = he.to(h), v = he.from(Halfedges::prev(h));  // face (a, b, v)
+    if (used[a] || used[b] || used[v]) continue;
+    const Vec3 keep = c.Sb[v], mid = snap_to_sphere(c.Sb[a] + c.Sb[b]);
+    c.Sb[v] = snap_to_sphere(mid + 1e-4 * (keep - mid));
+    if (!validate_sphere_embedding(c.Sb, c.b.F).ok()) {
+      c.Sb[v] = keep;
+      continue;
+    }
+    for (int32_t k : {a, b, v})
+      for (int32_t g = he.out[k], first = g;;) {  // lock the ring so slivers do not touch
+        used[he.to(g)] = 1;
+        g = he.ccw(g);
+        if (g == first) break;
+      }
+    used[v] = 1;
+    ++slivers;
+  }
+  ASSERT_EQ(slivers, 8);
+  WarpOptions halve_only;
+  halve_only.max_held_fraction = 0.0;
+  halve_only.max_retries = 6;
+  Case d = c;
+  EXPECT_THROW(warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, halve_only), Error);
+  const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, WarpOptions{});
+  EXPECT_GT(rep.target.repaired_steps, 0);
+  EXPECT_GT(rep.target.held_vertices, 0);
+  expect_met(c, rep);
 }
 
 TEST(Warp, SerialEqualsParallelAndRepeats) {

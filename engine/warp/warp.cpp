@@ -24,10 +24,41 @@ Vec3 slerp(const Vec3& a, const Vec3& b, double t) {
   return snap_to_sphere((std::sin((1.0 - t) * theta) * a + std::sin(t * theta) * b) / std::sin(theta));
 }
 
+// Local repair of a folded step: every vertex (not a control) of a non-positive face keeps its position
+// of before the step, repeated until no face is non-positive. Fails (false) when more than `limit`
+// vertices would be held or a bad face has no vertex left to hold. Serial, in face order: deterministic.
+bool hold_folded(const std::vector<Vec3>& S, std::vector<Vec3>& next, const std::vector<Tri>& F,
+                 const std::vector<uint8_t>& is_ctrl, std::vector<uint8_t>& held, int64_t limit, int64_t& count) {
+  held.assign(S.size(), 0);
+  count = 0;
+  for (bool bad = true; bad;) {
+    bad = false;
+    bool changed = false;
+    for (const Tri& t : F) {
+      if (orient_sphere(next[t[0]], next[t[1]], next[t[2]]) > 0) continue;
+      bad = true;
+      for (int32_t v : t)
+        if (!is_ctrl[v] && !held[v]) {
+          held[v] = 1;
+          next[v] = S[v];
+          changed = true;
+          ++count;
+        }
+    }
+    if (bad && (!changed || count > limit)) return false;
+  }
+  return true;
+}
+
 void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector<int32_t>& ctrl,
               const std::vector<Vec3>& goal, const WarpOptions& opt, const char* side, MeshWarpReport& rep) {
   const size_t n = ctrl.size();
   std::vector<Vec3> next(S.size()), c(n), d(n);
+  std::vector<uint8_t> is_ctrl(S.size(), 0), held;
+  for (int32_t v : ctrl) is_ctrl[v] = 1;
+  const int64_t hold_limit = opt.max_held_fraction > 0.0
+      ? std::max<int64_t>(64, static_cast<int64_t>(opt.max_held_fraction * static_cast<double>(S.size())))
+      : 0;
   RbfField field;
   field.radius = opt.radius;
   int64_t left = opt.steps;  // steps left at the current step size
@@ -38,7 +69,15 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
     }
     rbf_fit(c, d, field, opt.degree);
     const double moved = rbf_displace(field, S, next, opt.exec);
-    const SphereValidity v = validate_sphere_embedding(next, F, opt.exec);
+    SphereValidity v = validate_sphere_embedding(next, F, opt.exec);
+    int64_t count = 0;
+    if (!v.ok() && hold_limit > 0 && hold_folded(S, next, F, is_ctrl, held, hold_limit, count)) {
+      v = validate_sphere_embedding(next, F, opt.exec);
+      if (v.ok()) {
+        ++rep.repaired_steps;
+        rep.held_vertices += count;
+      }
+    }
     if (v.ok()) {
       S.swap(next);
       --left;
@@ -72,7 +111,11 @@ void check_valid(const std::vector<Vec3>& S, const std::vector<Tri>& F, const Ex
 }  // namespace
 
 nlohmann::json MeshWarpReport::to_json() const {
-  return {{"steps", steps}, {"retries", retries}, {"step_max_displacement", step_max_displacement}};
+  return {{"steps", steps},
+          {"retries", retries},
+          {"repaired_steps", repaired_steps},
+          {"held_vertices", held_vertices},
+          {"step_max_displacement", step_max_displacement}};
 }
 
 nlohmann::json WarpReport::to_json() const {
@@ -97,6 +140,8 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
   if (!(opt.radius > 0.0)) throw InputError("warp: radius must be > 0, got " + std::to_string(opt.radius));
   if (opt.steps < 1 || opt.steps > 1000)
     throw InputError("warp: steps must be in 1..1000, got " + std::to_string(opt.steps));
+  if (!(opt.max_held_fraction >= 0.0 && opt.max_held_fraction <= 1.0))
+    throw InputError("warp: max_held_fraction must be in [0, 1], got " + std::to_string(opt.max_held_fraction));
   if (opt.degree != 0 && opt.degree != 1)
     throw InputError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
   if (opt.max_retries < 0 || opt.max_retries > 20)

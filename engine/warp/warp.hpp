@@ -7,9 +7,13 @@
 // vertex by it and projects back onto the sphere (kernels/rbf.hpp); (4) snaps each pair to m exactly.
 //
 // Invariant: after every accepted step, and at the end, both embeddings are valid
-// (validate_sphere_embedding, exact predicates). A step that folds a mesh over is reverted and the step
-// halved (the number of steps left doubles), at most opt.max_retries times per mesh; past that mm::Error
-// is thrown naming the mesh, the step and the flipped count. On return each pair's two sphere points are
+// (validate_sphere_embedding, exact predicates). A step that folds a mesh over is first repaired locally
+// when the fold is small: the vertices (not controls) of the non-positive faces keep their positions of
+// before the step, repeatedly, as long as at most max(64, opt.max_held_fraction |V|) are held. Long
+// slivers of real embeddings need this: their straight edges cannot follow a curved deformation, so no
+// step size avoids the flip. Otherwise the step is reverted and halved (the number of steps left
+// doubles), at most opt.max_retries times per mesh; past that mm::Error is thrown naming the mesh, the
+// step and the flipped count. On return each pair's two sphere points are
 // identical doubles. The two meshes are warped independently (they share only the goals m).
 #pragma once
 #include <cstdint>
@@ -34,6 +38,8 @@ struct WarpOptions {
                              // on the measurement above: 20 leaves a margin before fold-overs
   int32_t degree = 1;        // polynomial P of eq. (2): 1 = a0 + A p (the paper's), 0 = a0
   int32_t max_retries = 10;  // step halvings allowed per mesh before giving up
+  double max_held_fraction = 0.001;  // local repair of a folded step: at most this share of the vertices
+                                     // (and at least 64) held back (0: never repair, always halve)
   bool align = true;         // Kabsch rotation of the source sphere first
   Exec exec;
 };
@@ -41,6 +47,8 @@ struct WarpOptions {
 struct MeshWarpReport {
   int32_t steps = 0;    // accepted steps
   int32_t retries = 0;  // rejected (folded) steps, each followed by a halving
+  int32_t repaired_steps = 0;  // folded steps accepted after holding a few vertices back
+  int64_t held_vertices = 0;   // vertices held back, summed over those steps
   std::vector<double> step_max_displacement;  // per accepted step, largest vertex move (chord)
   nlohmann::json to_json() const;
 };
