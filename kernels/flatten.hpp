@@ -36,11 +36,21 @@ inline double flatten_curvature(const std::vector<Vec3>& V, const VertexRings& R
   return (2.0 * std::numbers::pi - angles) / (chi + area / 3.0);
 }
 
-// Barycentre of the one-ring neighbours of p (summed in ring order).
-inline Vec3 flatten_barycentre(const std::vector<Vec3>& V, const VertexRings& R, int32_t p) {
+// Parameters of a round of moves.
+struct FlattenStep {
+  double chi = 0.0;        // mean face area (eq. 1)
+  double dist = 0.0;       // a vertex moves only if that displaces it by more than dist
+  bool spherical = false;  // inflation: the target is the barycentre pushed onto the unit sphere
+};
+
+// Target of a move of p: the barycentre of its one-ring neighbours (summed in ring order), or its
+// radial projection onto the unit sphere in the spherical step.
+inline Vec3 flatten_target(const std::vector<Vec3>& V, const VertexRings& R, const FlattenStep& step,
+                           int32_t p) {
   Vec3 s = Vec3::Zero();
   for (int32_t k = R.offset[p]; k < R.offset[p + 1]; ++k) s += V[R.nbr[k]];
-  return s / static_cast<double>(R.degree(p));
+  s /= static_cast<double>(R.degree(p));
+  return step.spherical ? Vec3(s.normalized()) : s;
 }
 
 // Scratch buffers of the move loop, reused across calls (no allocation inside the loop once sized).
@@ -53,6 +63,7 @@ struct FlattenWork {
     uint32_t version;
   };
   std::vector<Entry> heap;        // serial: lazy max-heap on (|K|, -v)
+  std::vector<uint64_t> prio;     // parallel: batch priority (quantized |K|, hashed index)
   std::vector<uint8_t> active;    // parallel: vertex may still move (its K changed since its last test)
   std::vector<int32_t> best;      // parallel: highest-priority active vertex of each closed one-ring
   std::vector<uint8_t> selected;  // parallel: vertex chosen in the current batch
@@ -79,12 +90,12 @@ void flatten_refresh_serial(const std::vector<Vec3>& V, const VertexRings& R, do
 void flatten_refresh_parallel(const std::vector<Vec3>& V, const VertexRings& R, double chi,
                               FlattenWork& w);
 
-// Moves vertices (largest |K| first) to the barycentre of their neighbours when that moves them by more
-// than dist, until at least max_moves moves were made (the parallel path may overshoot by one batch) or
+// Moves vertices (largest |K| first) to their target (flatten_target) when that moves them by more
+// than step.dist, until at least max_moves moves were made (the parallel path may overshoot by one batch) or
 // no candidate is left. Requires a refresh of the same path with the same chi first.
-FlattenMoves flatten_moves_serial(std::vector<Vec3>& V, const VertexRings& R, double chi, double dist,
+FlattenMoves flatten_moves_serial(std::vector<Vec3>& V, const VertexRings& R, const FlattenStep& step,
                                   int64_t max_moves, FlattenWork& w);
-FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, double chi, double dist,
+FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, const FlattenStep& step,
                                     int64_t max_moves, FlattenWork& w);
 
 // Star-shape test about the origin: the number of faces (a, b, c) of T with orient3d(a, b, c, 0) <= 0
@@ -107,10 +118,10 @@ inline void flatten_refresh(const std::vector<Vec3>& V, const VertexRings& R, do
                             const Exec& exec) {
   exec.serial ? flatten_refresh_serial(V, R, chi, w) : flatten_refresh_parallel(V, R, chi, w);
 }
-inline FlattenMoves flatten_moves(std::vector<Vec3>& V, const VertexRings& R, double chi, double dist,
+inline FlattenMoves flatten_moves(std::vector<Vec3>& V, const VertexRings& R, const FlattenStep& step,
                                   int64_t max_moves, FlattenWork& w, const Exec& exec) {
-  return exec.serial ? flatten_moves_serial(V, R, chi, dist, max_moves, w)
-                     : flatten_moves_parallel(V, R, chi, dist, max_moves, w);
+  return exec.serial ? flatten_moves_serial(V, R, step, max_moves, w)
+                     : flatten_moves_parallel(V, R, step, max_moves, w);
 }
 inline FlattenStar flatten_star_test(const std::vector<Vec3>& T, const std::vector<Tri>& F,
                                      const Exec& exec) {

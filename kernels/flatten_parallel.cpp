@@ -1,9 +1,10 @@
 // Paper 3.3.1 and 3.3.2, TBB path of kernels/flatten.hpp ("priority-queue curvature flattening with
 // lock-free neighbour updates"). The queue is drained in batches. A batch is the set of active vertices
-// that have the highest priority (|K|, then lower index) within distance 2 of themselves: exactly the
-// vertices that greedy selection in priority order takes first, their closed one-rings pairwise
-// disjoint, found in parallel from the current K alone, so the batch does not depend on thread count or
-// timing. The batch moves in parallel; each moved vertex claims its closed ring in the dirty list
+// that have the highest priority within distance 2 of themselves: exactly the vertices that greedy
+// selection in priority order takes first, their closed one-rings pairwise disjoint, found in parallel
+// from the current K alone, so the batch does not depend on thread count or timing. The priority is |K|
+// quantized to quarter octaves, ties broken by a hash of the index (with exact |K| a smooth K field has
+// few local maxima, and batches of a handful of vertices would not pay for their O(|V|) selection). The batch moves in parallel; each moved vertex claims its closed ring in the dirty list
 // through an atomic counter (no locks), then the K of the dirty vertices is recomputed in parallel.
 // Invariants: within a batch no vertex is both moved and read by another task (disjoint closed rings);
 // per-face sums are formed per face in parallel and added in face order, the same bits as the serial
@@ -12,7 +13,9 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <utility>
 
 #include "kernels/flatten.hpp"
@@ -28,6 +31,19 @@ void for_range(size_t n, size_t grain, const Body& body) {
                     [&](const tbb::blocked_range<size_t>& r) {
                       for (size_t i = r.begin(); i < r.end(); ++i) body(i);
                     });
+}
+
+// Batch priority: |K| quantized to quarter octaves (high 32 bits), ties broken by a bijective hash of
+// the index (low 32 bits), so that plateaus of a smooth K field still give dense batches.
+uint64_t priority(double k, int32_t v) {
+  const double a = std::abs(k);
+  const int32_t q = a > 0.0 ? std::clamp(static_cast<int32_t>(std::floor(4.0 * std::log2(a))), -(1 << 30), 1 << 30)
+                            : -(1 << 30);
+  uint32_t h = static_cast<uint32_t>(v) * 0x9E3779B1u;
+  h ^= h >> 16;
+  h *= 0x85EBCA6Bu;
+  h ^= h >> 13;
+  return (static_cast<uint64_t>(static_cast<uint32_t>(q + (1 << 30))) << 32) | h;
 }
 
 double face_area(const std::vector<Vec3>& V, const Tri& t) {
@@ -64,19 +80,20 @@ void flatten_refresh_parallel(const std::vector<Vec3>& V, const VertexRings& R, 
                               FlattenWork& w) {
   const size_t n = V.size();
   w.K.resize(n);
+  w.prio.resize(n);
   w.active.assign(n, 1);
   w.best.resize(n);
   w.dirty.resize(n);
-  for_range(n, 1024, [&](size_t v) { w.K[v] = flatten_curvature(V, R, chi, static_cast<int32_t>(v)); });
+  for_range(n, 1024, [&](size_t i) {
+    const int32_t v = static_cast<int32_t>(i);
+    w.K[v] = flatten_curvature(V, R, chi, v);
+    w.prio[v] = priority(w.K[v], v);
+  });
 }
 
-FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, double chi, double dist,
+FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, const FlattenStep& step,
                                     int64_t max_moves, FlattenWork& w) {
   const size_t n = V.size();
-  auto higher = [&](int32_t x, int32_t y) {  // priority of x above that of y
-    const double kx = std::abs(w.K[x]), ky = std::abs(w.K[y]);
-    return kx > ky || (kx == ky && x < y);
-  };
   FlattenMoves r;
   while (r.moves < max_moves) {
     // best[u]: the highest-priority active vertex of the closed ring of u (-1: none).
@@ -85,7 +102,7 @@ FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, 
       int32_t b = w.active[u] ? u : -1;
       for (int32_t k = R.offset[u]; k < R.offset[u + 1]; ++k) {
         const int32_t x = R.nbr[k];
-        if (w.active[x] && (b < 0 || higher(x, b))) b = x;
+        if (w.active[x] && (b < 0 || w.prio[x] > w.prio[b])) b = x;
       }
       w.best[u] = b;
     });
@@ -98,8 +115,8 @@ FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, 
       for (int32_t k = R.offset[v]; k < R.offset[v + 1]; ++k)
         if (w.best[R.nbr[k]] != v) return;
       tried.fetch_add(1, std::memory_order_relaxed);
-      const Vec3 b = flatten_barycentre(V, R, v);
-      if (!((b - V[v]).norm() > dist)) {
+      const Vec3 b = flatten_target(V, R, step, v);
+      if (!((b - V[v]).norm() > step.dist)) {
         w.active[v] = 0;  // too small a move: not a candidate until its K changes
         return;
       }
@@ -118,7 +135,8 @@ FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, 
     // The dirty list's order depends on the schedule, its content and every K written do not.
     for_range(ndirty.load(), 256, [&](size_t i) {
       const int32_t u = w.dirty[i];
-      w.K[u] = flatten_curvature(V, R, chi, u);
+      w.K[u] = flatten_curvature(V, R, step.chi, u);
+      w.prio[u] = priority(w.K[u], u);
       w.active[u] = 1;
     });
   }

@@ -47,10 +47,10 @@ void flatten_refresh_serial(const std::vector<Vec3>& V, const VertexRings& R, do
   std::make_heap(w.heap.begin(), w.heap.end(), heap_less);
 }
 
-FlattenMoves flatten_moves_serial(std::vector<Vec3>& V, const VertexRings& R, double chi, double dist,
+FlattenMoves flatten_moves_serial(std::vector<Vec3>& V, const VertexRings& R, const FlattenStep& step,
                                   int64_t max_moves, FlattenWork& w) {
   auto update = [&](int32_t u) {
-    w.K[u] = flatten_curvature(V, R, chi, u);
+    w.K[u] = flatten_curvature(V, R, step.chi, u);
     w.heap.push_back({std::abs(w.K[u]), u, ++w.version[u]});
     std::push_heap(w.heap.begin(), w.heap.end(), heap_less);
   };
@@ -64,8 +64,8 @@ FlattenMoves flatten_moves_serial(std::vector<Vec3>& V, const VertexRings& R, do
     const FlattenWork::Entry e = w.heap.back();
     w.heap.pop_back();
     if (e.version != w.version[e.v]) continue;  // stale
-    const Vec3 b = flatten_barycentre(V, R, e.v);
-    if (!((b - V[e.v]).norm() > dist)) continue;  // too small a move: next candidate
+    const Vec3 b = flatten_target(V, R, step, e.v);
+    if (!((b - V[e.v]).norm() > step.dist)) continue;  // too small a move: next candidate
     V[e.v] = b;
     ++r.moves;
     update(e.v);

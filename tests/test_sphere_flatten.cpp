@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
 #include "engine/core/sphere_embedding.hpp"
 #include "engine/gen/subdivide.hpp"
@@ -53,10 +54,11 @@ TriMesh ellipsoid(int levels, double sx, double sy, double sz) {
   return m;
 }
 
-// A long ellipsoid bent into a U (arms of the U on both sides of the centroid): not star-shaped.
-TriMesh u_shape(int levels) {
+// A long ellipsoid bent along an arc of bend * pi on each side of its middle: bend 0.9 makes a U
+// (arms on both sides of the centroid), a smaller bend a banana; neither is star-shaped.
+TriMesh u_shape(int levels, double bend = 0.9) {
   TriMesh m = ellipsoid(levels, 3.0, 0.3, 0.3);
-  const double R = 3.0 / (0.9 * std::numbers::pi);
+  const double R = 3.0 / (bend * std::numbers::pi);
   for (Vec3& p : m.V) {
     const double a = p.x() / R;
     p = Vec3((R + p.y()) * std::sin(a), (R + p.y()) * std::cos(a), p.z());
@@ -106,8 +108,8 @@ TEST(FlattenCurvature, CubeCornersAndFlatFaceCentres) {
   const double chi = flatten_mean_face_area_serial(m.V, m.F);
   EXPECT_NEAR(chi, 1.0, 1e-12);  // 24 triangles of area 1 (cube of side 2)
   for (int32_t v = 0; v < 8; ++v) {
-    // Each corner: 3 incident triangles; each corner angle pi / 4 in the triangle (corner, corner, centre).
-    // Corner degree is 6 faces? No: a corner touches 2 triangles per incident cube face.
+    // A corner touches two triangles on each of its three cube faces, with an angle of pi / 4 in each:
+    // defect 2 pi - 6 pi / 4 = pi / 2, incident area 6.
     const double defect = 2.0 * std::numbers::pi - 6.0 * std::numbers::pi / 4.0;
     EXPECT_NEAR(flatten_curvature(m.V, R, chi, v), defect / (chi + 6.0 / 3.0), 1e-12);
   }
@@ -154,7 +156,7 @@ TEST(FlattenProjection, StarTestCountsBackFaces) {
   EXPECT_EQ(p.first, s.first);
 }
 
-TEST(Flatten, SmoothBlobsReachValidEmbedding) {
+TEST(Flatten, SmoothBlobsReachValidEmbedding) {  // star-shaped or nearly: few moves
   for (int seed = 0; seed < 4; ++seed)
     for (bool serial : {true, false}) {
       const TriMesh m = blob(3, 0.45, seed);
@@ -168,8 +170,41 @@ TEST(Flatten, SmoothBlobsReachValidEmbedding) {
     }
 }
 
+TEST(Flatten, UShapeNeedsAndPassesPhaseTwo) {
+  const TriMesh m = u_shape(3);
+  for (bool serial : {true, false}) {
+    FlattenOptions o;
+    o.exec.serial = serial;
+    o.inflate = false;
+    o.max_iterations = 20 * m.num_vertices();
+    std::vector<Vec3> S;
+    FlattenReport rep;
+    EXPECT_FALSE(flatten_to_sphere(m, o, S, rep));
+    EXPECT_NE(rep.failure.find("not front-facing"), std::string::npos) << rep.failure;
+    o.inflate = true;
+    o.max_iterations = 0;
+    ASSERT_TRUE(flatten_to_sphere(m, o, S, rep)) << rep.failure;
+    EXPECT_GT(rep.conformal_steps, 0);
+    EXPECT_TRUE(validate_sphere_embedding(S, m.F).ok());
+  }
+}
+
+TEST(Flatten, RejectsInsideOutMesh) {
+  TriMesh m = icosphere(1);
+  for (Tri& t : m.F) std::swap(t[1], t[2]);
+  std::vector<Vec3> S;
+  FlattenReport rep;
+  try {
+    flatten_to_sphere(m, FlattenOptions{}, S, rep);
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("non-positive volume"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Flatten, ParallelIsDeterministicAcrossThreadCounts) {
-  const TriMesh m = blob(4, 0.45, 2);
+  // The U shape goes through both phases, the banana only through the paper's.
+  for (const TriMesh& m : {u_shape(3, 0.3), u_shape(3)}) {
   std::vector<Vec3> ref;
   FlattenReport ref_rep;
   for (int threads : {1, 2, 4}) {
@@ -186,10 +221,11 @@ TEST(Flatten, ParallelIsDeterministicAcrossThreadCounts) {
       EXPECT_EQ(rep.iterations, ref_rep.iterations);
     }
   }
+  }
 }
 
 TEST(Flatten, SerialAndParallelBothValid) {
-  const TriMesh m = blob(4, 0.45, 3);
+  const TriMesh m = u_shape(3, 0.3);
   std::vector<Vec3> Ss, Sp;
   FlattenReport rs, rp;
   ASSERT_TRUE(flatten_to_sphere(m, serial_options(), Ss, rs)) << rs.failure;
@@ -197,6 +233,8 @@ TEST(Flatten, SerialAndParallelBothValid) {
   EXPECT_TRUE(validate_sphere_embedding(Ss, m.F).ok());
   EXPECT_TRUE(validate_sphere_embedding(Sp, m.F).ok());
   RecordProperty("max_distance", std::to_string(max_distance(Ss, Sp)));
+  EXPECT_EQ(rs.conformal_steps, 0);  // the paper's phase suffices
+  EXPECT_GT(rs.iterations, 0);
   std::printf("serial %lld moves, parallel %lld moves, max distance between embeddings %.4f\n",
               static_cast<long long>(rs.iterations), static_cast<long long>(rp.iterations),
               max_distance(Ss, Sp));

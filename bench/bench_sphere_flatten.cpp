@@ -1,0 +1,94 @@
+// Paper 3.3.1-3.3.2 kernels, serial reference vs TBB path: one round of curvature flattening (refresh
+// of K over all vertices, then |V| moves) and the star-shape test of the projection, on subdivided
+// icospheres with radial noise (2.5k to 164k vertices). Throughput counters: moves/s and faces/s.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+#include "engine/core/halfedges.hpp"
+#include "engine/gen/subdivide.hpp"
+#include "kernels/flatten.hpp"
+
+using namespace mm;
+
+namespace {
+
+struct Case {
+  TriMesh mesh;
+  VertexRings rings;
+};
+
+// Icosahedron subdivided `levels` times, on the unit sphere, then radii 1 + smooth waves + 1% noise.
+const Case& noisy_icosphere(int levels) {
+  static Case cases[8];
+  Case& c = cases[levels];
+  if (!c.mesh.V.empty()) return c;
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  TriMesh m;
+  m.V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  m.F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+         {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (int l = 0; l < levels; ++l) {
+    for (Vec3& p : m.V) p.normalize();
+    m = subdivide_midpoint(m);
+  }
+  std::mt19937_64 rng(levels);
+  std::uniform_real_distribution<double> u(-0.01, 0.01);
+  for (Vec3& p : m.V) {
+    p.normalize();
+    p *= 1.0 + 0.2 * std::sin(3 * p.x()) * std::cos(2 * p.y()) + u(rng);
+  }
+  const Halfedges he = build_halfedges(m.F, m.num_vertices());
+  c.rings = build_vertex_rings(he, m.num_vertices());
+  c.mesh = std::move(m);
+  return c;
+}
+
+void flatten_round(benchmark::State& state, bool serial) {
+  const Case& c = noisy_icosphere(static_cast<int>(state.range(0)));
+  const Exec exec{serial, 0};
+  FlattenStep step;
+  step.chi = flatten_mean_face_area(c.mesh.V, c.mesh.F, exec);
+  step.dist = 1e-6;
+  FlattenWork w;
+  std::vector<Vec3> V;
+  int64_t moves = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    V = c.mesh.V;
+    state.ResumeTiming();
+    flatten_refresh(V, c.rings, step.chi, w, exec);
+    moves += flatten_moves(V, c.rings, step, c.mesh.num_vertices(), w, exec).moves;
+    benchmark::DoNotOptimize(V.data());
+  }
+  state.counters["vertices"] = static_cast<double>(c.mesh.num_vertices());
+  state.counters["moves/s"] = benchmark::Counter(static_cast<double>(moves), benchmark::Counter::kIsRate);
+}
+
+void star_test(benchmark::State& state, bool serial) {
+  const Case& c = noisy_icosphere(static_cast<int>(state.range(0)));
+  int64_t faces = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(flatten_star_test(c.mesh.V, c.mesh.F, Exec{serial, 0}).back);
+    faces += c.mesh.num_faces();
+  }
+  state.counters["faces/s"] = benchmark::Counter(static_cast<double>(faces), benchmark::Counter::kIsRate);
+}
+
+void BM_FlattenRoundSerial(benchmark::State& s) { flatten_round(s, true); }
+void BM_FlattenRoundParallel(benchmark::State& s) { flatten_round(s, false); }
+void BM_StarTestSerial(benchmark::State& s) { star_test(s, true); }
+void BM_StarTestParallel(benchmark::State& s) { star_test(s, false); }
+
+}  // namespace
+
+// Levels 4..7: 2562, 10242, 40962, 163842 vertices.
+BENCHMARK(BM_FlattenRoundSerial)->DenseRange(4, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FlattenRoundParallel)->DenseRange(4, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StarTestSerial)->DenseRange(4, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StarTestParallel)->DenseRange(4, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+BENCHMARK_MAIN();
