@@ -10,11 +10,12 @@
 // (validate_sphere_embedding, exact predicates). A step that folds a mesh over is first repaired locally
 // when the fold is small: the vertices (not controls) of the non-positive faces keep their positions of
 // before the step, repeatedly, as long as at most max(64, opt.max_held_fraction |V|) are held. Long
-// slivers of real embeddings need this: their straight edges cannot follow a curved deformation, so no
-// step size avoids the flip. Otherwise the step is reverted and halved (the number of steps left
-// doubles), at most opt.max_retries times per mesh; past that mm::Error is thrown naming the mesh, the
-// step and the flipped count. On return each pair's two sphere points are
-// identical doubles. The two meshes are warped independently (they share only the goals m).
+// slivers need this: their straight edges cannot follow a curved deformation, so no step size avoids
+// the flip. It fails when the held region reaches a control (a fan of slivers ending at a feature, as in
+// some real embeddings). Otherwise the step is reverted and halved (the number of steps left doubles),
+// at most opt.max_retries times per mesh; past that mm::Error is thrown naming the mesh, the step, the
+// flipped count and the first bad face. On return each pair's two sphere points are identical doubles.
+// The two meshes are warped independently (they share only the goals m).
 #pragma once
 #include <cstdint>
 #include <nlohmann/json.hpp>
