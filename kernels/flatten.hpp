@@ -5,7 +5,8 @@
 //
 // Invariants: curvature values and per-face results do not depend on the schedule (each is computed by
 // one formula from the current positions; sums run in index order). The move loop of either path only
-// ever moves a vertex to the barycentre of its current neighbours, so the connectivity is untouched.
+// ever moves a vertex to the target computed from its current neighbours (flatten_target); the
+// connectivity is untouched.
 // The serial path moves one vertex at a time (max-heap on |K|); the parallel path moves batches of
 // vertices with disjoint closed one-rings, so it follows a different but thread-count-independent order.
 #pragma once

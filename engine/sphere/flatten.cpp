@@ -57,7 +57,8 @@ void renormalize(std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& ex
     C += p * p.transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C / static_cast<double>(V.size()));
-  const Eigen::Matrix3d W = eig.operatorInverseSqrt();
+  const Eigen::Matrix3d W =  // a flat (degenerate) cloud is only scaled
+      eig.eigenvalues().minCoeff() > 1e-200 ? eig.operatorInverseSqrt() : Eigen::Matrix3d::Identity();
   double r = 0.0;
   for (Vec3& p : V) {
     p = W * p;
