@@ -44,6 +44,7 @@ class SphereLocator {
 
   const std::vector<Vec3>& sphere() const { return S_; }
   const std::vector<Tri>& faces() const { return F_; }
+  const std::vector<int32_t>& twins() const { return twin_; }  // halfedge twins of faces()
 
  private:
   int32_t embree_face(const Vec3& q) const;  // face hit by the ray, -1 on a miss

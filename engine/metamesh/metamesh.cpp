@@ -4,7 +4,6 @@
 #include <sstream>
 
 #include "engine/core/error.hpp"
-#include "engine/core/halfedges.hpp"
 #include "engine/core/timer.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "engine/metamesh/refine.hpp"
@@ -47,6 +46,7 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
     std::vector<Location> where;
     locate(target_locator, S_src, where, opt.exec);
     for (size_t i = 0; i < where.size(); ++i) loc[i] = where[i].face;
+    twin = target_locator.twins();
   }
   r.seconds_locate = t.seconds();
 
@@ -54,7 +54,6 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
   M.S = S_tgt;
   M.F = target3d.F;
   M.target_pos = target3d.V;
-  twin = build_halfedges(M.F, target3d.num_vertices()).twin;
   const RefineStats st = refine_to_separate(M.S, M.target_pos, M.F, twin, S_src, loc, opt.max_depth, opt.exec);
   r.red_splits = st.red_splits;
   r.green_splits = st.green_splits;
