@@ -16,8 +16,8 @@
 // A collapse of edge (r -> k) into position p is accepted only if
 //   - link condition: the common neighbours of r and k are exactly the two opposite vertices;
 //   - degrees stay >= 3 (k's new degree deg r + deg k - 4, the opposite vertices lose one each);
-//   - (geometric mode) no face of the two fans turns by more than acos(kMinCos) and none gets a quality
-//     4 sqrt(3) area / sum(edge^2) below kMinQuality (needles and slivers);
+//   - (geometric mode) no face of the two fans turns by more than acos(kMinCos) = 72.5 degrees (flips and
+//     folds) and none gets a quality 4 sqrt(3) area / sum(edge^2) below kMinQuality = 0.02 (needles);
 //   - at least max(min_vertices, target_vertices, 4) vertices remain.
 // The link condition keeps the mesh a closed, 2-manifold genus-0 simplicial surface at every step.
 // Placement: the quadric minimiser when the 3x3 system is well conditioned (|det A| > 1e-9 (tr A / 3)^3)
@@ -31,7 +31,8 @@
 // represents it (the end of its removed -> kept chain): an upper bound of the distance to M'' that
 // only looks at the changed region, so the cost is O(window * degree). When MSE > T_err the block is
 // undone (positions from the record, connectivity by vertex splits) and the result is M', the last
-// version before the variation became important; last_mse reports the failing block's figure.
+// version before the variation became important; last_mse reports the failing block's figure. A run
+// that ends inside a block (target, floor, no valid collapse) judges that shorter block the same way.
 //
 // simplify_further adds a topology-only fallback: when the geometric checks leave no valid collapse, it
 // keeps collapsing with only the link and degree conditions (geometry does not matter on that path).
@@ -40,6 +41,7 @@
 #include "engine/simplify/simplify.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -51,8 +53,8 @@
 namespace mm {
 namespace {
 
-constexpr double kMinCos = 0.05;
-constexpr double kMinQuality = 0.02;
+constexpr double kMinCos = 0.3;       // faces may turn by up to acos(0.3) = 72.5 degrees
+constexpr double kMinQuality = 0.02;  // 4 sqrt(3) area / sum(edge^2); 1 for an equilateral triangle
 
 // Q(x) = x^T A x + 2 b.x + c with A symmetric: a = (A00, A01, A02, A11, A12, A22).
 struct Quadric {
@@ -173,17 +175,71 @@ std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
   return twin;
 }
 
+// Vertices used by F in Morton (z-curve) order of their positions, so that mesh neighbours are mostly
+// memory neighbours (the collapse loop is bound by memory latency). LSD radix sort, 3 passes of 10 bits.
+std::vector<int32_t> spatial_order(const std::vector<Vec3>& V, const std::vector<uint8_t>& used) {
+  Vec3 lo = Vec3::Constant(INFINITY), hi = -lo;
+  std::vector<int32_t> order;
+  for (int32_t v = 0; v < static_cast<int32_t>(V.size()); ++v)
+    if (used[v]) {
+      lo = lo.cwiseMin(V[v]), hi = hi.cwiseMax(V[v]);
+      order.push_back(v);
+    }
+  const double scale = 1023.0 / std::max((hi - lo).maxCoeff(), 1e-300);
+  std::vector<uint32_t> code(V.size(), 0);
+  for (int32_t v : order) {
+    uint32_t c = 0;
+    for (int d = 0; d < 3; ++d) {
+      uint32_t x = static_cast<uint32_t>((V[v][d] - lo[d]) * scale);  // spread 10 bits to every third
+      x = (x | (x << 16)) & 0x030000FF, x = (x | (x << 8)) & 0x0300F00F;
+      x = (x | (x << 4)) & 0x030C30C3, x = (x | (x << 2)) & 0x09249249;
+      c |= x << d;
+    }
+    code[v] = c;
+  }
+  std::vector<int32_t> tmp(order.size());
+  for (int shift = 0; shift < 30; shift += 10) {
+    std::array<int32_t, 1025> count{};
+    for (int32_t v : order) ++count[((code[v] >> shift) & 1023) + 1];
+    for (int i = 0; i < 1024; ++i) count[i + 1] += count[i];
+    for (int32_t v : order) tmp[count[(code[v] >> shift) & 1023]++] = v;
+    order.swap(tmp);
+  }
+  return order;
+}
+
+// The dynamic mesh works in its own vertex numbering (spatial_order) and face order (by smallest
+// corner); the record and the result are written in the input's numbering.
 class Collapser {
  public:
-  Collapser(SimplifyResult& s, const std::vector<Tri>& F) : s_(s), F_(F) {
-    const int32_t nv = static_cast<int32_t>(s.V.size());
+  Collapser(SimplifyResult& s, const std::vector<Tri>& F) : s_(s), rec0_(s.record.size()) {
+    const int32_t n_in = static_cast<int32_t>(s.V.size());
+    {
+      std::vector<uint8_t> used(n_in, 0);
+      for (const Tri& t : F) used[t[0]] = used[t[1]] = used[t[2]] = 1;
+      order_ = spatial_order(s.V, used);
+    }
+    const int32_t nv = static_cast<int32_t>(order_.size());
+    s.alive.assign(n_in, 0);  // finish() sets the live ones
+    {
+      std::vector<int32_t> inv(n_in, -1), start(nv + 1, 0);
+      P_.resize(nv);
+      for (int32_t i = 0; i < nv; ++i) inv[order_[i]] = i, P_[i] = s.V[order_[i]];
+      for (const Tri& t : F) ++start[std::min({inv[t[0]], inv[t[1]], inv[t[2]]}) + 1];
+      for (int32_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+      F_.resize(F.size());
+      for (const Tri& t : F) {
+        const Tri u = {inv[t[0]], inv[t[1]], inv[t[2]]};
+        F_[start[std::min({u[0], u[1], u[2]})]++] = u;
+      }
+    }
     twin_ = build_twins(F_, nv);
     out_.assign(nv, -1);
     for (int32_t h = 0; h < static_cast<int32_t>(twin_.size()); ++h) out_[from(h)] = h;
     deg_.assign(nv, 0);
     Q_.assign(nv, Quadric{});
     for (const Tri& t : F_) {
-      const Quadric q = plane_quadric(s.V[t[0]], s.V[t[1]], s.V[t[2]]);
+      const Quadric q = plane_quadric(P_[t[0]], P_[t[1]], P_[t[2]]);
       for (int i = 0; i < 3; ++i) {
         ++deg_[t[i]];
         Q_[t[i]].add(q);
@@ -193,17 +249,14 @@ class Collapser {
     slot_.assign(twin_.size(), Slot{});
     mark_.assign(nv, 0);
     removed_at_.assign(nv, -1);
-    for (int32_t i = 0; i < static_cast<int32_t>(s.record.size()); ++i) removed_at_[s.record.removed[i]] = i;
-    s.alive.assign(nv, 0);
-    alive_count_ = 0;
-    for (int32_t v = 0; v < nv; ++v)
-      if (out_[v] >= 0) s.alive[v] = 1, ++alive_count_;
+    alive_count_ = nv;
     CollapseRecord& rec = s.record;
-    for (auto* v : {&rec.removed, &rec.kept}) v->reserve(v->size() + alive_count_);
-    for (auto* v : {&rec.removed_pos, &rec.kept_before, &rec.kept_after}) v->reserve(v->size() + alive_count_);
-    rec.ring_offset.reserve(rec.ring_offset.size() + alive_count_);
-    rec.ring.reserve(rec.ring.size() + 8 * static_cast<size_t>(alive_count_));
-    heap_.reserve(2 * twin_.size());
+    for (auto* v : {&rec.removed, &rec.kept}) v->reserve(v->size() + nv);
+    for (auto* v : {&rec.removed_pos, &rec.kept_before, &rec.kept_after}) v->reserve(v->size() + nv);
+    rec.ring_offset.reserve(rec.ring_offset.size() + nv);
+    rec.ring.reserve(rec.ring.size() + 7 * static_cast<size_t>(nv));
+    rem_.reserve(nv), kept_.reserve(nv);
+    heap_.reserve(twin_.size());
     for (int32_t h = 0; h < static_cast<int32_t>(twin_.size()); ++h)
       if (h < twin_[h]) {
         const uint32_t c = cost_of(h);
@@ -221,10 +274,14 @@ class Collapser {
     int32_t block_vertices = alive_count_;
     bool geometric = true;
     int32_t collapses_since_refill = 1;
+    StopReason stop = StopReason::TargetReached;  // the target or the min_vertices floor
     while (alive_count_ > floor) {
       if (heap_.empty()) {
         if (collapses_since_refill == 0) {
-          if (!topology_fallback || !geometric) return StopReason::NoValidCollapse;
+          if (!topology_fallback || !geometric) {
+            stop = StopReason::NoValidCollapse;
+            break;
+          }
           geometric = false;
         }
         refill();
@@ -234,6 +291,7 @@ class Collapser {
       std::pop_heap(heap_.begin(), heap_.end(), std::greater<>{});
       const uint64_t e = heap_.back();
       heap_.pop_back();
+      if (!heap_.empty()) __builtin_prefetch(&slot_[heap_[0] & 0xffffffffu]);  // the next pop's slot
       const int32_t h = static_cast<int32_t>(e & 0xffffffffu);
       const uint32_t c = static_cast<uint32_t>(e >> 32);
       Slot& sl = slot_[h];
@@ -259,15 +317,26 @@ class Collapser {
         block_vertices = alive_count_;
       }
     }
-    return alive_count_ > std::max(opt.target_vertices, 4) ? StopReason::NoValidCollapse
-                                                           : StopReason::TargetReached;
+    if (rule && s_.record.size() > block_start) {  // the unfinished last block is judged too
+      const double mse = block_mse(block_start, block_vertices);
+      if (mse > opt.max_error) {
+        s_.last_mse = mse;
+        undo_block(block_start);
+        return StopReason::ErrorThreshold;
+      }
+    }
+    return stop;
   }
 
-  // Writes the live faces (in face order) and the vertex count into the result.
+  // Writes positions, liveness, the live faces (in internal face order) and the count into the result.
   void finish() {
+    for (int32_t i = 0; i < static_cast<int32_t>(order_.size()); ++i) {
+      s_.V[order_[i]] = P_[i];
+      s_.alive[order_[i]] = out_[i] >= 0;
+    }
     s_.F.clear();
     for (size_t f = 0; f < F_.size(); ++f)
-      if (!fdead_[f]) s_.F.push_back(F_[f]);
+      if (!fdead_[f]) s_.F.push_back({order_[F_[f][0]], order_[F_[f][1]], order_[F_[f][2]]});
     s_.vertices = alive_count_;
   }
 
@@ -285,7 +354,7 @@ class Collapser {
     Quadric q = Q_[a];
     q.add(Q_[b]);
     Vec3 x;
-    return cost_bits(place(q, s_.V[a], s_.V[b], x));
+    return cost_bits(place(q, P_[a], P_[b], x));
   }
 
   void push(uint32_t c, int32_t h) {
@@ -334,11 +403,11 @@ class Collapser {
 
   // Faces of the fan of v = from(first), count of them, moved from v to p: no flip, no needle.
   bool fan_ok(int32_t first, int32_t count, const Vec3& p) const {
-    const Vec3& v = s_.V[from(first)];
+    const Vec3& v = P_[from(first)];
     int32_t x = first;
     for (int32_t i = 0; i < count; ++i, x = ccw(x)) {
-      const Vec3& a = s_.V[to(x)];
-      const Vec3& b = s_.V[to(next(x))];
+      const Vec3& a = P_[to(x)];
+      const Vec3& b = P_[to(next(x))];
       const Vec3 n0 = (a - v).cross(b - v), n1 = (a - p).cross(b - p);
       const double l1 = n1.norm();
       if (n0.dot(n1) <= kMinCos * n0.norm() * l1) return false;
@@ -354,8 +423,8 @@ class Collapser {
     Quadric q = Q_[r];
     q.add(Q_[k]);
     Vec3 p;
-    place(q, s_.V[r], s_.V[k], p);
-    if (p == s_.V[r]) {  // keep the vertex that does not move
+    place(q, P_[r], P_[k], p);
+    if (p == P_[r]) {  // keep the vertex that does not move
       h = twin_[h];
       std::swap(r, k);
     }
@@ -371,14 +440,16 @@ class Collapser {
     const int32_t r = from(h), k = to(h), g = twin_[h];
     const int32_t y1 = to(next(h)), yj = to(next(g));
     CollapseRecord& rec = s_.record;
-    rec.removed.push_back(r);
-    rec.kept.push_back(k);
-    rec.removed_pos.push_back(s_.V[r]);
-    rec.kept_before.push_back(s_.V[k]);
+    rec.removed.push_back(order_[r]);
+    rec.kept.push_back(order_[k]);
+    rec.removed_pos.push_back(P_[r]);
+    rec.kept_before.push_back(P_[k]);
     rec.kept_after.push_back(p);
+    rem_.push_back(r);
+    kept_.push_back(k);
     int32_t x = h;
     do {
-      rec.ring.push_back(to(x));
+      rec.ring.push_back(order_[to(x)]);
       F_[x / 3][x % 3] = k;
       x = ccw(x);
     } while (x != h);
@@ -392,9 +463,8 @@ class Collapser {
     deg_[k] += deg_[r] - 4, --deg_[y1], --deg_[yj];
     fdead_[h / 3] = fdead_[g / 3] = 1;
     for (int32_t d : {h, next(h), prev(h), g, next(g), prev(g)}) slot_[d].cost = kNoEntry;
-    s_.V[k] = p;
-    s_.alive[r] = 0;
-    removed_at_[r] = static_cast<int32_t>(rec.size()) - 1;
+    P_[k] = p;
+    removed_at_[r] = static_cast<int32_t>(rem_.size()) - 1;
     --alive_count_;
 
     x = out_[k];
@@ -410,16 +480,16 @@ class Collapser {
     double sum = 0;
     for (size_t j = begin; j < rec.size(); ++j)
       for (int side = 0; side < 2; ++side) {
-        const int32_t v = side ? rec.kept[j] : rec.removed[j];
+        const int32_t v = side ? kept_[j - rec0_] : rem_[j - rec0_];
         if (mark_[v] == tick_) continue;
         mark_[v] = tick_;
         const Vec3& pos = side ? rec.kept_before[j] : rec.removed_pos[j];
         int32_t rep = v;
-        while (!s_.alive[rep]) rep = rec.kept[removed_at_[rep]];
+        while (out_[rep] < 0) rep = kept_[removed_at_[rep]];
         double best = INFINITY;
         int32_t x = out_[rep];
         do {
-          best = std::min(best, point_triangle_d2(pos, s_.V[rep], s_.V[to(x)], s_.V[to(next(x))]));
+          best = std::min(best, point_triangle_d2(pos, P_[rep], P_[to(x)], P_[to(next(x))]));
           x = ccw(x);
         } while (x != out_[rep]);
         sum += best;
@@ -445,8 +515,12 @@ class Collapser {
   }
 
   SimplifyResult& s_;
+  const size_t rec0_;            // record size when this run started
+  std::vector<int32_t> order_;   // internal vertex -> input vertex
+  std::vector<Vec3> P_;          // positions, internal numbering
   std::vector<Tri> F_;
-  std::vector<int32_t> twin_, out_, deg_, removed_at_;
+  std::vector<int32_t> twin_, out_, deg_;
+  std::vector<int32_t> rem_, kept_, removed_at_;  // this run's collapses, internal numbering
   std::vector<uint8_t> fdead_;
   std::vector<Quadric> Q_;
   struct Slot {
