@@ -73,7 +73,7 @@ TEST(ClosestPoint, DegenerateTrianglesGiveFiniteDistances) {
 
 TEST(ClosestPoint, BvhEqualsBruteForceBitwise) {
   // Far from the origin and small, so that float rounding of the query and the boxes matters.
-  for (const Vec3 center : {Vec3(0, 0, 0), Vec3(1000.1, -2000.3, 517.7)}) {
+  for (const Vec3& center : {Vec3(0, 0, 0), Vec3(1000.1, -2000.3, 517.7)}) {
     const TriMesh m = bumpy_sphere(3, 0.01, center, 0.2, 11);
     const ClosestPointBvh bvh(m.V, m.F);
     std::mt19937_64 rng(5);

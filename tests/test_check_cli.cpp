@@ -1,0 +1,75 @@
+// `metamorph info`: exit status 0 on a valid file, 2 on an invalid one (with the problem printed),
+// 1 on an unreadable one; --json output parses and agrees with the exit status.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+struct CliRun {
+  int status = -1;
+  std::string out;
+};
+
+CliRun info(const std::string& args) {
+  CliRun r;
+  const std::string cmd = std::string(MM_CLI) + " info " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string data(const std::string& name) { return std::string(MM_TEST_DATA) + "/check/" + name; }
+}  // namespace
+
+class InfoCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(MM_CLI)) GTEST_SKIP() << "metamorph binary not built: " << MM_CLI;
+  }
+};
+
+TEST_F(InfoCli, ValidFileExitsZero) {
+  const CliRun r = info(data("octahedron.obj"));
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("valid"), std::string::npos) << r.out;
+}
+
+TEST_F(InfoCli, InvalidFileExitsTwoAndSaysWhy) {
+  const CliRun r = info(data("pinched_vertex.obj"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("vertex 0 is non-manifold: 2 separate fans"), std::string::npos) << r.out;
+}
+
+TEST_F(InfoCli, UnreadableFileExitsOne) {
+  const std::string bad = (std::filesystem::temp_directory_path() / "mm_check_cli_corrupt.off").string();
+  {
+    std::ofstream f(bad);
+    f << "OFF\n4 2 0\n0 0 0\n1 0\n";  // truncated
+  }
+  const CliRun r = info(bad);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("mm_check_cli_corrupt.off"), std::string::npos) << r.out;
+  std::filesystem::remove(bad);
+  EXPECT_EQ(info(data("no_such_file.obj")).status, 1);
+}
+
+TEST_F(InfoCli, JsonAgreesWithExitStatus) {
+  for (const char* file : {"octahedron.obj", "torus.obj"}) {
+    CliRun r = info("--json " + data(file));
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["valid_morph_input"].get<bool>(), r.status == 0) << file;
+    EXPECT_EQ(j["problems"].empty(), r.status == 0) << file;
+  }
+  const nlohmann::json t = nlohmann::json::parse(info("--json " + data("torus.obj")).out);
+  EXPECT_EQ(t["genus"].get<int>(), 1);
+}
