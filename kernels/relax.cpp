@@ -38,39 +38,95 @@ void color_relax_graph(RelaxGraph& g, std::vector<int32_t>& row_of) {
 
 namespace {
 
+constexpr double kSliver = 1e-4;  // squared sine of about 0.6 degrees
+
 inline bool star_positive(const Vec3& x, const std::vector<Vec3>& S, const int32_t* ring, int32_t d) {
   for (int32_t i = 0; i < d; ++i)
     if (orient_sphere(x, S[ring[i]], S[ring[i + 1 == d ? 0 : i + 1]]) <= 0) return false;
   return true;
 }
 
-inline Vec3 target_of(const std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d,
-                      const RelaxParams& p) {
-  Vec3 t = Vec3::Zero();
-  if (p.target == RelaxTarget::Uniform) {
-    for (int32_t i = 0; i < d; ++i) t += S[ring[i]];
-    return t;
-  }
+// Uniform: the ring centroid. Area: in the gnomonic (central) projection onto the tangent plane at v,
+// where the star's edges stay straight and face areas are linear in the position q of v, the
+// least-squares q giving each face (v, a_i, a_i+1) its share of the star's area proportional to its 3D
+// area, regularized toward the ring centroid (the uniform target where the projection is unsafe).
+inline void target_of(const std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d,
+                      const RelaxParams& p, Vec3& t) {
+  t = Vec3::Zero();
+  for (int32_t i = 0; i < d; ++i) t += S[ring[i]];
+  if (p.target == RelaxTarget::Uniform) return;
   const std::vector<Vec3>& V = *p.V3;
   const Vec3& x = S[v];
+  const Vec3 e1 = (S[ring[0]] - S[ring[0]].dot(x) * x).normalized();
+  const Vec3 e2 = x.cross(e1);
+  constexpr int kMax = 64;
+  if (d > kMax) return;
+  double px[kMax], py[kMax], w[kMax];
+  double wsum = 0.0, csum = 0.0, cx = 0.0, cy = 0.0;
   for (int32_t i = 0; i < d; ++i) {
-    const int32_t a = ring[i], b = ring[i + 1 == d ? 0 : i + 1];
-    const double sph = (S[a] - x).cross(S[b] - x).norm();
-    const double flat = (V[a] - V[v]).cross(V[b] - V[v]).norm();
-    const double w = sph / std::max(flat, 1e-300);
-    t += w * (x + S[a] + S[b]);
+    const Vec3& a = S[ring[i]];
+    const double h = a.dot(x);
+    if (!(h > 1e-3)) return;
+    px[i] = a.dot(e1) / h;
+    py[i] = a.dot(e2) / h;
+    cx += px[i];
+    cy += py[i];
+    const int32_t b = ring[i + 1 == d ? 0 : i + 1];
+    w[i] = (V[ring[i]] - V[v]).cross(V[b] - V[v]).norm();
+    wsum += w[i];
   }
-  return t;
+  cx /= d;
+  cy /= d;
+  if (!(wsum > 0.0)) return;
+  // 2 A_i(q) = c_i + g_i . q with c_i = cross(p_i, p_i+1), g_i = perp(p_i+1 - p_i).
+  double gxx = 0, gxy = 0, gyy = 0, bx = 0, by = 0;
+  for (int32_t i = 0; i < d; ++i) csum += px[i] * py[(i + 1) % d] - py[i] * px[(i + 1) % d];
+  for (int32_t i = 0; i < d; ++i) {
+    const int32_t n = (i + 1) % d;
+    const double c = px[i] * py[n] - py[i] * px[n];
+    const double gx = -(py[n] - py[i]), gy = px[n] - px[i];
+    const double rhs = csum * w[i] / wsum - c;
+    gxx += gx * gx;
+    gxy += gx * gy;
+    gyy += gy * gy;
+    bx += gx * rhs;
+    by += gy * rhs;
+  }
+  const double mu = p.area_regularization * (gxx + gyy) / d;
+  gxx += mu;
+  gyy += mu;
+  bx += mu * cx;
+  by += mu * cy;
+  const double det = gxx * gyy - gxy * gxy;
+  if (!(det > 0.0)) return;
+  const double qx = (gyy * bx - gxy * by) / det, qy = (gxx * by - gxy * bx) / det;
+  t = x + qx * e1 + qy * e2;
+}
+
+// Smallest squared sine of the angles of the chord triangles (x, a_i, a_i+1).
+inline double star_quality(const Vec3& x, const std::vector<Vec3>& S, const int32_t* ring, int32_t d) {
+  double q = 1.0;
+  for (int32_t i = 0; i < d; ++i) {
+    const Vec3 &a = S[ring[i]], &b = S[ring[i + 1 == d ? 0 : i + 1]];
+    const Vec3 da = a - x, db = b - x, e = b - a;
+    const double la = da.squaredNorm(), lb = db.squaredNorm(), le = e.squaredNorm();
+    q = std::min(q, da.cross(db).squaredNorm() * std::min({la, lb, le}) / (la * lb * le));
+  }
+  return q;
 }
 
 }  // namespace
 
 bool relax_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d, const RelaxParams& p) {
   const Vec3 x = S[v];
-  const Vec3 t = snap_to_sphere(target_of(S, v, ring, d, p));
+  Vec3 t;
+  target_of(S, v, ring, d, p, t);
+  t = snap_to_sphere(t);
+  // Never make the star's worst angle worse than it is (or than a sliver floor): no new slivers.
+  const double floor = std::min(star_quality(x, S, ring, d), kSliver);
   for (const double step : {1.0, 0.5, 0.25}) {
     const Vec3 c = step == 1.0 ? t : snap_to_sphere(x + step * (t - x));
-    if (c != x && star_positive(c, S, ring, d)) {
+    if (c != x && star_quality(c, S, ring, d) >= floor && star_positive(c, S, ring, d)) {
       S[v] = c;
       return true;
     }

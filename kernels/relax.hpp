@@ -28,13 +28,14 @@ void color_relax_graph(RelaxGraph& g, std::vector<int32_t>& row_of);
 
 enum class RelaxTarget {
   Uniform,  // centroid of the ring
-  Area      // centroid of the incident face centroids weighted by spherical / 3D area ratio
+  Area      // share of the star's area per face proportional to its 3D area (least squares, see .cpp)
 };
 
 struct RelaxParams {
   int32_t sweeps = 3;
   RelaxTarget target = RelaxTarget::Uniform;
   const std::vector<Vec3>* V3 = nullptr;  // 3D positions (required by RelaxTarget::Area)
+  double area_regularization = 0.1;        // RelaxTarget::Area: pull toward the ring centroid
 };
 
 // Runs the sweeps over g; returns the number of accepted moves. S must be a valid embedding on g.

@@ -47,6 +47,72 @@ inline double min_quality(const Vec3& r, const std::vector<Vec3>& P, double floo
   return q;
 }
 
+// Kernel of Q in the gnomonic projection at k (great circles map to lines, orientation is kept for
+// points in k's open hemisphere): a bounding square clipped by the left half-plane of every edge of Q.
+// Candidates: the kernel's vertex centroid and the midpoints toward each kernel vertex; the valid one
+// with the best minimum angle wins.
+bool kernel_search(const std::vector<Vec3>& P, std::vector<double>& poly, std::vector<double>& tmp, Vec3& r) {
+  const Vec3& k = P[0];
+  const Vec3 e1 = (P[1] - P[1].dot(k) * k).normalized();
+  const Vec3 e2 = k.cross(e1);
+  const size_t n = P.size();
+  auto px = [&](size_t i, double& x, double& y) {
+    const double h = P[i].dot(k);
+    x = P[i].dot(e1) / h;
+    y = P[i].dot(e2) / h;
+    return h > 1e-6;
+  };
+  double box = 0.0;
+  for (size_t i = 1; i < n; ++i) {
+    double x, y;
+    if (!px(i, x, y)) return false;
+    box = std::max({box, std::abs(x), std::abs(y)});
+  }
+  poly = {-box, -box, box, -box, box, box, -box, box};
+  for (size_t i = 0; i < n && !poly.empty(); ++i) {
+    double ax = 0, ay = 0, bx = 0, by = 0;
+    if (i > 0) px(i, ax, ay);
+    if (i + 1 < n) px(i + 1, bx, by);
+    const double dx = bx - ax, dy = by - ay;
+    auto side = [&](double x, double y) { return dx * (y - ay) - dy * (x - ax); };
+    tmp.clear();
+    const size_t m = poly.size() / 2;
+    for (size_t v = 0; v < m; ++v) {
+      const size_t w = (v + 1) % m;
+      const double x0 = poly[2 * v], y0 = poly[2 * v + 1], x1 = poly[2 * w], y1 = poly[2 * w + 1];
+      const double s0 = side(x0, y0), s1 = side(x1, y1);
+      if (s0 > 0) tmp.insert(tmp.end(), {x0, y0});
+      if ((s0 > 0) != (s1 > 0) && s0 != s1) {
+        const double t = s0 / (s0 - s1);
+        tmp.insert(tmp.end(), {x0 + t * (x1 - x0), y0 + t * (y1 - y0)});
+      }
+    }
+    poly.swap(tmp);
+  }
+  const size_t m = poly.size() / 2;
+  if (m < 3) return false;
+  double cx = 0, cy = 0;
+  for (size_t v = 0; v < m; ++v) {
+    cx += poly[2 * v];
+    cy += poly[2 * v + 1];
+  }
+  cx /= double(m);
+  cy /= double(m);
+  double best = -1.0;
+  bool found = false;
+  for (size_t v = 0; v <= m; ++v) {
+    const double x = v == m ? cx : 0.5 * (cx + poly[2 * v]), y = v == m ? cy : 0.5 * (cy + poly[2 * v + 1]);
+    const Vec3 c = snap_to_sphere(k + x * e1 + y * e2);
+    const double q = min_quality(c, P, best);
+    if (q > best && split_position_valid(c, P)) {
+      best = q;
+      r = c;
+      found = true;
+    }
+  }
+  return found;
+}
+
 bool bisector_search(const std::vector<Vec3>& P, Vec3& r) {
   const Vec3& k = P[0];
   const Vec3 u1 = (P[1] - P[1].dot(k) * k).normalized();
@@ -94,7 +160,7 @@ SplitPlacement place_split_vertex(const std::vector<Vec3>& S, int32_t k, const i
     const Vec3& A = P[m];
     const Vec3& B = P[m + 1];
     for (int a = 1; a < kLevels; ++a)
-      for (int b = (m >= 2 ? 0 : 1); a + b < kLevels; ++b) {  // b = 0: inner edge (k, y_m)
+      for (int b = 1; a + b < kLevels; ++b) {
         const int c = kLevels - a - b;                          // c >= 1
         const Vec3 x = snap_to_sphere(double(a) * K + double(c) * A + double(b) * B);
         const double q = min_quality(x, P, best);
@@ -106,6 +172,7 @@ SplitPlacement place_split_vertex(const std::vector<Vec3>& S, int32_t k, const i
       }
   }
   if (found) return SplitPlacement::Grid;
+  if (kernel_search(P, scratch.poly, scratch.tmp, r)) return SplitPlacement::Kernel;
   return bisector_search(P, r) ? SplitPlacement::Bisector : SplitPlacement::None;
 }
 

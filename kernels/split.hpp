@@ -10,18 +10,20 @@
 
 namespace mm {
 
-enum class SplitPlacement { Grid, Bisector, None };
+enum class SplitPlacement { Grid, Kernel, Bisector, None };
 
 // Reused buffers (no allocation per split once grown).
 struct SplitScratch {
-  std::vector<Vec3> P;  // k, y_1, ..., y_j
+  std::vector<Vec3> P;             // k, y_1, ..., y_j
+  std::vector<double> poly, tmp;   // kernel polygon while clipping
 };
 
 // Places r for the split of k with ring y[0..j) (CCW; positions S[k], S[y_m] on the unit sphere).
 // First the paper's candidates: the points of 3 levels of 1-to-4 subdivision of the fan triangles
 // (k, y_m, y_m+1) projected to the sphere, choosing the valid one maximizing the minimum angle of r's
-// new faces (angles of the chord triangles). If none is valid: points along directions inside the
-// angle of the star polygon at k, at halving distances from k. Returns None when both fail.
+// new faces (angles of the chord triangles). If none is valid: points of the kernel of the star polygon
+// computed by half-plane clipping in the gnomonic projection at k; then points along directions inside
+// the angle of the star polygon at k, at halving distances from k. Returns None when all fail.
 SplitPlacement place_split_vertex(const std::vector<Vec3>& S, int32_t k, const int32_t* y, int32_t j,
                                   SplitScratch& scratch, Vec3& r);
 

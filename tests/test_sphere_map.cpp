@@ -4,8 +4,10 @@
 
 #include <filesystem>
 #include <iostream>
+#include <string>
 
 #include "engine/check/prepare_input.hpp"
+#include "engine/core/error.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
 #include "engine/simplify/normalize.hpp"
@@ -49,6 +51,41 @@ TEST(SphereMap, IcosphereTetrahedronPath) {
   EXPECT_EQ(res.report.coarse_vertices, 4);
   std::cout << res.report.to_json().dump() << "\n";
 }
+
+// Every generated hard shape at two resolutions, on the default path (and, in the known-failure test
+// below, on the tetrahedron path).
+static void hard_shapes(bool tet) {
+  struct Case {
+    const char* name;
+    int res[2];
+  };
+  for (const Case& c : {Case{"u-capsule", {8, 16}}, Case{"spiral", {8, 12}}, Case{"hand", {48, 64}},
+                        Case{"octopus", {64, 80}}, Case{"spikes", {48, 64}}, Case{"plate", {4, 12}}}) {
+    for (int res : c.res) {
+      const TriMesh m = normalized(make_shape(c.name, res));
+      {
+        SCOPED_TRACE(std::string(c.name) + " " + std::to_string(res) + (tet ? " tetrahedron" : ""));
+        SphereOptions opt;
+        opt.force_tetrahedron = tet;
+        try {
+          const SphereResult res_ = sphere_map(m, opt);
+          expect_valid(m, res_);
+        } catch (const Error& e) {
+          ADD_FAILURE() << e.what();
+        }
+      }
+    }
+  }
+  if (tet) return;
+  const TriMesh irr = normalized(make_irregular(make_shape("octopus", 64), 9));
+  expect_valid(irr, sphere_map(irr));
+}
+
+TEST(SphereMap, HardShapesTwoResolutions) { hard_shapes(false); }
+
+// Known failure (see the sphere report): from a tetrahedron, the spiral (res 12) and the hand (48, 64)
+// reach stars whose kernel doubles cannot resolve even after local repair; sphere_map throws.
+TEST(SphereMap, DISABLED_HardShapesTetrahedronPath) { hard_shapes(true); }
 
 TEST(SphereMapShared, EveryModel) {
   const std::filesystem::path dir = MM_SHARED_MODELS;

@@ -2,6 +2,7 @@
 #include "engine/sphere/sphere_map.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <string>
 
 #include "engine/core/error.hpp"
@@ -16,6 +17,12 @@ namespace {
 nlohmann::json validity_json(const SphereValidity& v) {
   return {{"ok", v.ok()},           {"flipped", v.flipped},       {"degenerate", v.degenerate},
           {"off_sphere", v.off_sphere}, {"degree", v.degree}, {"first_bad_face", v.first_bad_face}};
+}
+
+std::string fmt(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
 }
 
 void require_valid(const SphereValidity& v, const char* stage) {
@@ -61,21 +68,28 @@ void build_graph(const SplitMesh& m, RelaxGraph& g, std::vector<int32_t>& row_of
   color_relax_graph(g, row_of);
 }
 
-// Local repair for a split that found no valid position: relax the 2-ring of k (moves keep the
-// embedding valid), which reshapes the star polygon, then place again.
-bool repair_and_place(std::vector<Vec3>& S, const SplitMesh& m, int32_t k, const int32_t* y, int32_t j,
-                      SplitScratch& scratch, Vec3& r) {
-  std::vector<int32_t> verts{k}, offset, nbr;
-  for (int ring = 0; ring < 2; ++ring) {
+// Serial relaxation of the vertices within `rings` edges of `seeds` (moves keep the embedding valid).
+void relax_around(std::vector<Vec3>& S, const SplitMesh& m, std::vector<int32_t>& verts, int rings, int rounds,
+                  std::vector<int32_t>& offset, std::vector<int32_t>& nbr) {
+  for (int ring = 0; ring < rings; ++ring) {
     split_mesh_rings(m, verts, offset, nbr);
     for (int32_t v : nbr)
       if (std::find(verts.begin(), verts.end(), v) == verts.end()) verts.push_back(v);
   }
   split_mesh_rings(m, verts, offset, nbr);
-  RelaxParams p;
+  const RelaxParams p;
+  for (int round = 0; round < rounds; ++round)
+    for (size_t i = 0; i < verts.size(); ++i) relax_vertex(S, verts[i], &nbr[offset[i]], offset[i + 1] - offset[i], p);
+}
+
+// Local repair for a split that found no valid position: relax the 2-ring of k, which reshapes the star
+// polygon, then place again.
+bool repair_and_place(std::vector<Vec3>& S, const SplitMesh& m, int32_t k, const int32_t* y, int32_t j,
+                      SplitScratch& scratch, Vec3& r) {
+  std::vector<int32_t> verts, offset, nbr;
   for (int round = 0; round < 20; ++round) {
-    for (size_t i = 0; i < verts.size(); ++i)
-      relax_vertex(S, verts[i], &nbr[offset[i]], offset[i + 1] - offset[i], p);
+    verts.assign(1, k);
+    relax_around(S, m, verts, 2, 1, offset, nbr);
     if (place_split_vertex(S, k, y, j, scratch, r) != SplitPlacement::None) return true;
   }
   return false;
@@ -105,7 +119,8 @@ nlohmann::json SphereReport::to_json() const {
           {"coarse_vertices", coarse_vertices},
           {"flatten_iterations", flatten_iterations},
           {"splits", splits},
-          {"fallback_splits", bisector_splits + repaired_splits},
+          {"fallback_splits", kernel_splits + bisector_splits + repaired_splits},
+          {"kernel_splits", kernel_splits},
           {"bisector_splits", bisector_splits},
           {"repaired_splits", repaired_splits},
           {"relax_moves", relax_moves},
@@ -176,6 +191,7 @@ SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
   SplitMesh m = make_split_mesh(s.F, nv, mesh.F.size());
   const CollapseRecord& rec = s.record;
   SplitScratch scratch;
+  std::vector<int32_t> local, local_offset, local_nbr;
   RelaxGraph g;
   std::vector<int32_t> row_of(nv);
   RelaxParams rp;
@@ -190,17 +206,29 @@ SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
     const int32_t j = rec.ring_offset[i + 1] - rec.ring_offset[i] - 1;
     Vec3 pos;
     const SplitPlacement how = place_split_vertex(S, k, y, j, scratch, pos);
+    if (how == SplitPlacement::Kernel) ++rep.kernel_splits;
     if (how == SplitPlacement::Bisector) ++rep.bisector_splits;
     if (how == SplitPlacement::None) {
-      if (!repair_and_place(S, m, k, y, j, scratch, pos))
+      if (!repair_and_place(S, m, k, y, j, scratch, pos)) {
+        double near = 1e300, far = 0.0;
+        for (int32_t q = 0; q < j; ++q) {
+          near = std::min(near, (S[y[q]] - S[k]).norm());
+          far = std::max(far, (S[y[q]] - S[k]).norm());
+        }
         throw Error("sphere map: vertex split " + std::to_string(rec.size() - i) + " of " +
                     std::to_string(rec.size()) + " (vertex " + std::to_string(r) + " from " +
-                    std::to_string(k) + ", ring of " + std::to_string(j) +
+                    std::to_string(k) + ", ring of " + std::to_string(j) + ", ring distances " +
+                    fmt(near) + " .. " + fmt(far) +
                     "): no valid position, even after local repair");
+      }
       ++rep.repaired_splits;
     }
     S[r] = pos;
     split_vertex(m, r, k, y, j);
+    if (how != SplitPlacement::Grid) {  // a cramped star: heal the neighbourhood before it cascades
+      local.assign({r, k});
+      relax_around(S, m, local, 1, 3, local_offset, local_nbr);
+    }
     ++rep.splits;
     if (opt.relax && ++alive >= 2 * relaxed_at && i > 0) {
       Timer tr;

@@ -40,6 +40,7 @@ struct SphereReport {
   int32_t coarse_vertices = 0;
   int64_t flatten_iterations = 0;
   int64_t splits = 0;
+  int64_t kernel_splits = 0;    // no grid candidate valid: placed in the clipped kernel polygon
   int64_t bisector_splits = 0;  // placed by the search along the angle at k
   int64_t repaired_splits = 0;  // needed a local relaxation first
   int64_t relax_moves = 0;

@@ -1,0 +1,71 @@
+// metamorph sphere FILE -o sphere.obj [--report report.json] [--coarse N] [--no-relax] [--tetrahedron]:
+// the spherical parameterization (paper 3.3) of one mesh, written in the file's vertex order.
+#include <fstream>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "engine/check/prepare_input.hpp"
+#include "engine/core/error.hpp"
+#include "engine/io/mesh_io.hpp"
+#include "engine/simplify/normalize.hpp"
+#include "engine/sphere/sphere_map.hpp"
+
+namespace mm::cli {
+namespace {
+
+struct SphereArgs {
+  std::string input, out, report;
+  bool no_relax = false;
+  SphereOptions opt;
+};
+
+int run(SphereArgs& a) {
+  ThreadScope threads(a.opt.exec);
+  MorphInput in = prepare_input(read_mesh(a.input), a.input);
+  for (const std::string& w : in.warnings) std::cerr << "metamorph: warning: " << w << "\n";
+  TriMesh& mesh = in.mesh;
+  apply_pose(pca_pose(mesh.V, mesh.F), mesh.V);
+  a.opt.relax = !a.no_relax;
+  const SphereResult res = sphere_map(mesh, a.opt);
+
+  // Back to the file's numbering; vertices the file does not reference are written at the origin.
+  TriMesh out;
+  out.V.assign(in.from_file.size(), Vec3::Zero());
+  for (size_t i = 0; i < res.S.size(); ++i) out.V[in.to_file[i]] = res.S[i];
+  out.F = mesh.F;
+  for (Tri& t : out.F)
+    for (int32_t& v : t) v = in.to_file[v];
+  write_mesh(a.out, out);
+
+  const nlohmann::json rep = res.report.to_json();
+  if (!a.report.empty()) {
+    std::ofstream f(a.report);
+    f << rep.dump(2) << "\n";
+    if (!f) throw Error(a.report + ": cannot write the report");
+  }
+  const SphereReport& r = res.report;
+  std::cout << "sphere: " << in.mesh.num_vertices() << " vertices, path " << r.path << " (coarse "
+            << r.coarse_vertices << "), " << r.splits << " splits (" << r.kernel_splits + r.bisector_splits + r.repaired_splits
+            << " fallback), " << r.validity.summary() << ", area |log| mean " << r.distortion.area_log_mean
+            << " max " << r.distortion.area_log_max << ", " << r.t_total << " s -> " << a.out << "\n";
+  return 0;
+}
+
+Register reg(30, [](CLI::App& app, int* status) {
+  auto a = std::make_shared<SphereArgs>();
+  CLI::App* sub = app.add_subcommand("sphere", "map a closed genus-0 mesh onto the unit sphere (valid embedding)");
+  sub->add_option("input", a->input, "input mesh (.obj .off .ply .stl)")->required();
+  sub->add_option("-o,--output", a->out, "embedding to write (.obj or .ply): unit vectors, input faces")
+      ->required();
+  sub->add_option("--report", a->report, "write the sphere report (JSON)");
+  sub->add_option("--coarse", a->opt.max_coarse, "largest coarse mesh handed to the flattening")
+      ->check(CLI::Range(4, 1 << 30))
+      ->capture_default_str();
+  sub->add_flag("--no-relax", a->no_relax, "no relaxation (splits only)");
+  sub->add_flag("--tetrahedron", a->opt.force_tetrahedron, "skip the flattening: the guaranteed path");
+  add_exec_options(*sub, a->opt.exec);
+  sub->callback([a, status] { *status = run(*a); });
+});
+
+}  // namespace
+}  // namespace mm::cli

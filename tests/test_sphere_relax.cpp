@@ -1,0 +1,84 @@
+// Sphere relaxation: serial reference and TBB path bitwise equal, proper colouring, validity kept,
+// deterministic whole stage.
+#include <gtest/gtest.h>
+
+#include "engine/gen/shapes.hpp"
+#include "engine/simplify/normalize.hpp"
+#include "engine/sphere/sphere_map.hpp"
+#include "kernels/relax.hpp"
+#include "kernels/split_mesh.hpp"
+
+using namespace mm;
+
+namespace {
+
+TriMesh normalized(TriMesh m) {
+  apply_pose(pca_pose(m.V, m.F), m.V);
+  return m;
+}
+
+RelaxGraph graph_of(const TriMesh& m) {
+  const SplitMesh dm = make_split_mesh(m.F, m.num_vertices(), m.F.size());
+  RelaxGraph g;
+  for (int32_t v = 0; v < m.num_vertices(); ++v) g.verts.push_back(v);
+  split_mesh_rings(dm, g.verts, g.offset, g.nbr);
+  std::vector<int32_t> row_of(m.num_vertices());
+  color_relax_graph(g, row_of);
+  return g;
+}
+
+SphereResult unrelaxed(const TriMesh& m) {
+  SphereOptions opt;
+  opt.relax = false;
+  opt.force_tetrahedron = true;
+  return sphere_map(m, opt);
+}
+
+}  // namespace
+
+TEST(Relax, ColouringIsProper) {
+  const TriMesh m = make_irregular(make_icosphere(3), 2);
+  const RelaxGraph g = graph_of(m);
+  std::vector<int32_t> cls(m.num_vertices(), -1);
+  for (size_t c = 0; c + 1 < g.class_offset.size(); ++c)
+    for (int32_t o = g.class_offset[c]; o < g.class_offset[c + 1]; ++o) cls[g.verts[g.order[o]]] = int32_t(c);
+  for (size_t i = 0; i < g.verts.size(); ++i) {
+    ASSERT_GE(cls[g.verts[i]], 0);
+    for (int32_t e = g.offset[i]; e < g.offset[i + 1]; ++e) ASSERT_NE(cls[g.verts[i]], cls[g.nbr[e]]);
+  }
+}
+
+TEST(Relax, SerialAndParallelBitwiseEqualAndValid) {
+  const TriMesh m = normalized(make_u_capsule(12));
+  const SphereResult base = unrelaxed(m);
+  const RelaxGraph g = graph_of(m);
+  for (RelaxTarget target : {RelaxTarget::Uniform, RelaxTarget::Area}) {
+    RelaxParams p;
+    p.sweeps = 5;
+    p.target = target;
+    p.V3 = &m.V;
+    std::vector<Vec3> a = base.S, b = base.S;
+    const int64_t ma = relax_sphere(a, g, p, Exec{true, 0});
+    const int64_t mb = relax_sphere(b, g, p, Exec{false, 0});
+    EXPECT_EQ(ma, mb);
+    EXPECT_GT(ma, 0);
+    for (size_t v = 0; v < a.size(); ++v) ASSERT_EQ(a[v], b[v]) << v;
+    EXPECT_TRUE(validate_sphere_embedding(a, m.F).ok());
+  }
+}
+
+TEST(Relax, WholeStageDeterministicAcrossPaths) {
+  const TriMesh m = normalized(make_spiral_tube(10, 2.0));
+  SphereOptions opt;
+  opt.relax_target = RelaxTarget::Area;
+  opt.exec.serial = true;
+  const SphereResult a = sphere_map(m, opt);
+  opt.exec.serial = false;
+  const SphereResult b = sphere_map(m, opt);
+  const SphereResult c = sphere_map(m, opt);
+  ASSERT_EQ(a.S.size(), b.S.size());
+  for (size_t v = 0; v < a.S.size(); ++v) {
+    ASSERT_EQ(a.S[v], b.S[v]) << v;
+    ASSERT_EQ(b.S[v], c.S[v]) << v;
+  }
+}
