@@ -52,8 +52,7 @@ TEST(SphereMap, IcosphereTetrahedronPath) {
   std::cout << res.report.to_json().dump() << "\n";
 }
 
-// Every generated hard shape at two resolutions, on the default path (and, in the known-failure test
-// below, on the tetrahedron path).
+// Every generated hard shape at two resolutions, on the default path or the tetrahedron path.
 static void hard_shapes(bool tet) {
   struct Case {
     const char* name;
@@ -83,9 +82,7 @@ static void hard_shapes(bool tet) {
 
 TEST(SphereMap, HardShapesTwoResolutions) { hard_shapes(false); }
 
-// Known failure (see the sphere report): from a tetrahedron, the spiral (res 12) and the hand (48, 64)
-// reach stars whose kernel doubles cannot resolve even after local repair; sphere_map throws.
-TEST(SphereMap, DISABLED_HardShapesTetrahedronPath) { hard_shapes(true); }
+TEST(SphereMap, HardShapesTetrahedronPath) { hard_shapes(true); }
 
 TEST(SphereMapShared, EveryModel) {
   const std::filesystem::path dir = MM_SHARED_MODELS;

@@ -186,7 +186,7 @@ SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
     require_valid(rep.coarse_validity, "the coarse embedding");
   }
 
-  // 3.3.3: vertex splits, newest collapse first; relaxation after every doubling.
+  // 3.3.3: vertex splits, newest collapse first; relaxation each time the vertex count grows by relax_growth.
   t.reset();
   SplitMesh m = make_split_mesh(s.F, nv, mesh.F.size());
   const CollapseRecord& rec = s.record;
@@ -230,7 +230,7 @@ SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
       relax_around(S, m, local, 1, 3, local_offset, local_nbr);
     }
     ++rep.splits;
-    if (opt.relax && ++alive >= 2 * relaxed_at && i > 0) {
+    if (opt.relax && double(++alive) >= opt.relax_growth * double(relaxed_at) && i > 0) {
       Timer tr;
       build_graph(m, g, row_of);
       rep.relax_moves += relax_sphere(S, g, rp, opt.exec);

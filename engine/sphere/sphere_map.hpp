@@ -2,7 +2,8 @@
 // Pipeline: simplify (3.2) -> coarse embedding (3.3.1/3.3.2 flattening and projection; when that fails,
 // the guaranteed path: simplify further to a tetrahedron, embedded as a regular tetrahedron) -> the
 // vertex split sequence (3.3.3), every re-inserted vertex placed where its new faces are positive under
-// the exact predicate -> relaxation interleaved after every doubling of the vertex count and at the end.
+// the exact predicate -> relaxation interleaved each time the vertex count grows by relax_growth, and at
+// the end.
 // Invariant: the embedding is valid (all faces positive, degree 1) after every split and every move;
 // the result is checked at the end and an invalid one is never returned (mm::Error instead).
 #pragma once
@@ -28,7 +29,8 @@ struct SphereOptions {
   FlattenOptions flatten;
   bool force_tetrahedron = false;    // skip flattening: the guaranteed path only
   bool relax = true;
-  int32_t relax_sweeps = 3;          // after every doubling of the vertex count
+  int32_t relax_sweeps = 3;          // each time the vertex count grows by relax_growth
+  double relax_growth = 1.5;
   int32_t relax_iterations = 10;     // final sweeps at full resolution
   RelaxTarget relax_target = RelaxTarget::Uniform;
   Exec exec;
