@@ -10,8 +10,8 @@
 // key differs from `queued` is superseded. A re-costed edge is pushed only when its cost drops below its
 // queued key; when it grew, the old entry stays and is re-pushed with the current cost when popped. A
 // popped live entry that fails the checks is parked; the parked entries are re-queued when the heap runs
-// dry, and the run ends
-// when a whole re-queue round yields no collapse.
+// dry, and the run ends when a whole re-queue round yields no collapse. Internally vertices are numbered
+// along a Morton curve (the loop is bound by memory latency); record and result use the input numbering.
 //
 // A collapse of edge (r -> k) into position p is accepted only if
 //   - link condition: the common neighbours of r and k are exactly the two opposite vertices;
