@@ -62,15 +62,16 @@ mm_add_module(check    DEPS mm_core embree)
 mm_add_module(gen      DEPS mm_core)
 mm_add_module(simplify DEPS mm_core)
 mm_add_module(sphere   KERNELS flatten split relax DEPS mm_simplify mm_check embree)
-mm_add_module(warp     KERNELS rbf DEPS mm_core nanoflann::nanoflann nlohmann_json::nlohmann_json)
+mm_add_module(warp     KERNELS rbf DEPS mm_core mm_sphere nanoflann::nanoflann nlohmann_json::nlohmann_json)
 mm_add_module(metamesh KERNELS locate DEPS mm_core embree)
 mm_add_module(morph    DEPS mm_io mm_check mm_gen mm_sphere mm_warp mm_metamesh nlohmann_json::nlohmann_json)
 mm_add_module(batch    DEPS mm_morph)
+mm_add_module(render   DEPS mm_core embree)
 
 # The command line tool.
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(metamorph ${cli_srcs})
-target_link_libraries(metamorph PRIVATE mm_batch mm_gen CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(metamorph PRIVATE mm_batch mm_gen mm_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # Tests: tests/test_<module>_*.cpp is one executable linked with mm_<module>; *_cli* tests run the binary.
 enable_testing()
