@@ -8,7 +8,9 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
+#include "engine/gen/flip.hpp"
 #include "engine/gen/polygonize.hpp"
+#include "engine/gen/refine.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/gen/subdivide.hpp"
 #include "engine/gen/topology.hpp"
@@ -104,17 +106,31 @@ std::vector<Case> cases() {
   };
 }
 
+// Each case built once per process (the shapes at these sizes take seconds on this machine).
+const std::vector<TriMesh>& built() {
+  static const std::vector<TriMesh> meshes = [] {
+    std::vector<TriMesh> out;
+    for (const Case& c : cases()) out.push_back(c.make());
+    return out;
+  }();
+  return meshes;
+}
+
 TEST(GenShapes, ClosedGenusZeroOutwardAndNonDegenerate) {
-  for (const Case& c : cases()) {
-    const TriMesh m = c.make();
+  const std::vector<Case> all = cases();
+  for (size_t i = 0; i < all.size(); ++i) {
+    const Case& c = all[i];
+    const TriMesh& m = built()[i];
     std::cout << c.name << ": " << m.num_vertices() << " vertices, " << m.num_faces() << " faces\n";
     expect_valid(m, c.name);
   }
 }
 
 TEST(GenShapes, HardShapesAreNotStarShaped) {
-  for (const Case& c : cases()) {
-    const int64_t n = faces_not_facing_centroid(c.make());
+  const std::vector<Case> all = cases();
+  for (size_t i = 0; i < all.size(); ++i) {
+    const Case& c = all[i];
+    const int64_t n = faces_not_facing_centroid(built()[i]);
     if (c.star_shaped)
       EXPECT_EQ(n, 0) << c.name;  // the measure itself: convex shapes see their centroid everywhere
     else
@@ -123,8 +139,10 @@ TEST(GenShapes, HardShapesAreNotStarShaped) {
 }
 
 TEST(GenShapes, Deterministic) {
-  for (const Case& c : cases()) {
-    const TriMesh a = c.make(), b = c.make();
+  const std::vector<Case> all = cases();
+  for (size_t i = 0; i < all.size(); ++i) {
+    const Case& c = all[i];
+    const TriMesh &a = built()[i], b = c.make();
     ASSERT_EQ(a.F, b.F) << c.name;
     ASSERT_EQ(a.V.size(), b.V.size()) << c.name;
     for (size_t v = 0; v < a.V.size(); ++v) ASSERT_EQ(a.V[v], b.V[v]) << c.name << " vertex " << v;
@@ -146,6 +164,28 @@ TEST(GenShapes, PolygonizedSphereLiesOnTheSurface) {
   const TriMesh m = polygonize(sphere, res);
   expect_valid(m, "polygonized sphere");
   for (const Vec3& p : m.V) ASSERT_LT(std::abs(p.norm() - 1.0), 2.0 / res);
+}
+
+TEST(GenShapes, RefinementImprovesQualityAndMovesOntoTheSurface) {
+  const Implicit sphere{[](const Vec3& p) { return p.norm() - 1.0; }, Vec3::Constant(-1), Vec3::Constant(1), 1.0};
+  const TriMesh raw = polygonize(sphere, 24);
+  TriMesh refined = raw;
+  refine_on_surface(refined, sphere, 3);
+  expect_valid(refined, "refined sphere");
+  auto poor = [](const TriMesh& m) {
+    int n = 0;
+    for (const Tri& t : m.F) n += tri_quality(m.V[t[0]], m.V[t[1]], m.V[t[2]]) < 0.2;
+    return n;
+  };
+  auto off_surface = [](const TriMesh& m) {  // mean distance to the sphere
+    double e = 0.0;
+    for (const Vec3& p : m.V) e += std::abs(p.norm() - 1.0);
+    return e / m.num_vertices();
+  };
+  std::cout << "poor faces " << poor(raw) << " -> " << poor(refined) << ", mean off-surface " << off_surface(raw)
+            << " -> " << off_surface(refined) << "\n";
+  EXPECT_LT(poor(refined), poor(raw) / 2);
+  EXPECT_LT(off_surface(refined), 0.5 * off_surface(raw));
 }
 
 TEST(GenShapes, SubdivisionKeepsClosednessAndQuadruplesFaces) {

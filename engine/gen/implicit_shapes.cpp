@@ -1,5 +1,5 @@
 // Branching test shapes as implicit functions (smooth unions of tapering tubes, spheres and a rounded
-// box; Quilez-style distance bounds), polygonized by marching tetrahedra (polygonize.hpp).
+// box; Quilez-style distance bounds), polygonized by marching tetrahedra (polygonize.hpp) and refined on the surface (refine.hpp).
 // Invariant: each value function is Lipschitz with the constant handed to the polygonizer, tubes are never
 // thinner than 0.75 grid cells (so they are sampled, not broken), neighbouring features stay apart by
 // several cells at the minimum resolution, and the result is checked closed, genus 0, one component.
@@ -9,6 +9,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/gen/polygonize.hpp"
+#include "engine/gen/refine.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/gen/topology.hpp"
 
@@ -103,7 +104,9 @@ struct Blend {
 };
 
 TriMesh polygonize_checked(const Blend& blend, int res, const std::string& what) {
-  TriMesh mesh = keep_largest_component(polygonize(blend.implicit(), res));
+  const Implicit fn = blend.implicit();
+  TriMesh mesh = keep_largest_component(polygonize(fn, res));
+  refine_on_surface(mesh, fn, 3);
   require_closed_genus0(mesh, what);
   return mesh;
 }

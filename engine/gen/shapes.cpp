@@ -22,7 +22,10 @@ TriMesh make_shape(const std::string& name, int res) {
   if (name == "spikes") return make_spiky_blob(pick(96));
   if (name == "plate") return make_thin_plate(pick(32));
   std::string list;
-  for (const std::string& n : shape_names()) list += (list.empty() ? "" : ", ") + n;
+  for (const std::string& n : shape_names()) {
+    if (!list.empty()) list += ", ";
+    list += n;
+  }
   throw InputError("unknown shape '" + name + "' (known: " + list + ")");
 }
 
