@@ -1,5 +1,6 @@
 // Paper 3.4: warping two spherical embeddings of different connectivity so that the feature pairs meet.
-// Checks: pairs coincide exactly and both embeddings stay valid; fold-overs trigger smaller steps;
+// Checks: pairs coincide exactly and both embeddings stay valid; fold-overs trigger smaller steps, then
+// the vertex-by-vertex path (never a failure);
 // serial == parallel bitwise and repeatable; bad pairs and options are refused with precise messages.
 #include <gtest/gtest.h>
 
@@ -92,18 +93,13 @@ TEST(Warp, FoldOversTriggerSmallerSteps) {
   EXPECT_GT(rep.source.steps, 1);
   expect_met(c, rep);
 
+  // No halving allowed: the folded step is applied vertex by vertex instead, and still meets.
   Case d = make_case(1, 0.35, 0.6);
   opt.max_retries = 0;
-  try {
-    warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, opt);
-    FAIL() << "expected mm::Error";
-  } catch (const InputError&) {
-    FAIL() << "a fold-over is not an input error";
-  } catch (const Error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("folds over at step 1"), std::string::npos) << m;
-    EXPECT_NE(m.find("flipped"), std::string::npos) << m;
-  }
+  const WarpReport r0 = warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, opt);
+  EXPECT_EQ(r0.source.retries + r0.target.retries, 0);
+  EXPECT_GT(r0.source.vertex_steps + r0.target.vertex_steps, 0);
+  expect_met(d, r0);
 }
 
 TEST(Warp, SliversAreRepairedByHoldingVertices) {
@@ -136,8 +132,11 @@ TEST(Warp, SliversAreRepairedByHoldingVertices) {
   WarpOptions halve_only;
   halve_only.max_held_fraction = 0.0;
   halve_only.max_retries = 6;
-  Case d = c;
-  EXPECT_THROW(warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, halve_only), Error);
+  Case d = c;  // halving cannot save the slivers: the vertex-by-vertex path must
+  const WarpReport rh = warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, halve_only);
+  EXPECT_EQ(rh.target.retries, halve_only.max_retries);
+  EXPECT_GT(rh.target.vertex_steps, 0);
+  expect_met(d, rh);
   const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, WarpOptions{});
   EXPECT_GT(rep.target.repaired_steps, 0);
   EXPECT_GT(rep.target.held_vertices, 0);

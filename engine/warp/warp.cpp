@@ -7,11 +7,13 @@
 #include <sstream>
 
 #include "engine/core/error.hpp"
+#include "engine/core/halfedges.hpp"
 #include "engine/core/sphere_embedding.hpp"
 #include "engine/core/timer.hpp"
 #include "engine/warp/rbf_fit.hpp"
 #include "kernels/predicates.hpp"
 #include "kernels/rbf.hpp"
+#include "kernels/relax.hpp"
 
 namespace mm {
 
@@ -50,56 +52,174 @@ bool hold_folded(const std::vector<Vec3>& S, std::vector<Vec3>& next, const std:
   return true;
 }
 
-void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector<int32_t>& ctrl,
-              const std::vector<Vec3>& goal, const WarpOptions& opt, const char* side, MeshWarpReport& rep) {
+// Vertex-face rings and scratch of one mesh, built once per warp.
+struct MeshRings {
+  VertexRings R;
+  std::vector<uint8_t> is_ctrl;
+  std::vector<int32_t> verts, mark;
+};
+
+// True if every face incident to v stays strictly positive with v at x (exact predicate).
+bool star_positive(const std::vector<Vec3>& S, const VertexRings& R, int32_t v, const Vec3& x) {
+  const int32_t* ring = R.nbr.data() + R.offset[v];
+  const int32_t d = R.degree(v);
+  for (int32_t i = 0; i < d; ++i)
+    if (orient_sphere(x, S[ring[i]], S[ring[i + 1 == d ? 0 : i + 1]]) <= 0) return false;
+  return true;
+}
+
+// Applies the proposal `next` to S vertex by vertex, serially in vertex order, in `passes` passes: each
+// vertex tries its full move, then 1/2, 1/4, ... (`halvings` tries), and a move is kept only when its star stays
+// positive, so S stays valid after every move. Returns the number of vertices left short of `next`.
+int64_t apply_by_vertex(std::vector<Vec3>& S, const std::vector<Vec3>& next, const VertexRings& R, int passes,
+                        int halvings) {
+  const int32_t nv = static_cast<int32_t>(S.size());
+  int64_t short_of = 0;
+  for (int pass = 0; pass < passes; ++pass) {
+    short_of = 0;
+    for (int32_t v = 0; v < nv; ++v) {
+      if (S[v] == next[v]) continue;
+      bool reached = false;
+      double f = 1.0;
+      for (int k = 0; k < halvings; ++k, f *= 0.5) {
+        const Vec3 x = k == 0 ? next[v] : snap_to_sphere(S[v] + f * (next[v] - S[v]));
+        if (star_positive(S, R, v, x)) {
+          S[v] = x;
+          reached = k == 0;
+          break;
+        }
+      }
+      if (!reached) ++short_of;
+    }
+    if (short_of == 0) break;
+  }
+  return short_of;
+}
+
+// Relaxes (kernels/relax.hpp, valid-preserving) the non-control vertices within `rings` edges of the
+// controls that have not reached their targets, to open the compressed regions they must cross. Serial,
+// in vertex order, 3 rounds: deterministic whatever the thread count.
+int64_t relax_around(std::vector<Vec3>& S, MeshRings& m, const std::vector<int32_t>& stuck, int rings) {
+  std::vector<int32_t>& verts = m.verts;
+  verts.clear();
+  m.mark.assign(S.size(), 0);
+  std::vector<int32_t> front = stuck, grown;
+  for (int32_t v : stuck) m.mark[v] = 1;
+  for (int r = 0; r < rings; ++r) {
+    grown.clear();
+    for (int32_t v : front)
+      for (int32_t k = m.R.offset[v]; k < m.R.offset[v + 1]; ++k)
+        if (!m.mark[m.R.nbr[k]]) {
+          m.mark[m.R.nbr[k]] = 1;
+          grown.push_back(m.R.nbr[k]);
+        }
+    front.swap(grown);
+    for (int32_t v : front)
+      if (!m.is_ctrl[v]) verts.push_back(v);
+  }
+  std::sort(verts.begin(), verts.end());
+  const RelaxParams p;
+  int64_t moves = 0;
+  for (int round = 0; round < 5; ++round)
+    for (int32_t v : verts) moves += relax_vertex(S, v, m.R.nbr.data() + m.R.offset[v], m.R.degree(v), p);
+  return moves;
+}
+
+// One step toward the targets of the controls (left = steps left; 1 = the goals themselves). Returns
+// false only when the step folds over and the caller may still halve (`may_halve`).
+bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector<int32_t>& ctrl,
+               const std::vector<Vec3>& goal, int64_t left, bool may_halve, const WarpOptions& opt,
+               const char* side, MeshRings& m, RbfField& field, std::vector<Vec3>& next, std::vector<Vec3>& c,
+               std::vector<Vec3>& d, std::vector<Vec3>& aim, std::vector<uint8_t>& held, MeshWarpReport& rep) {
   const size_t n = ctrl.size();
-  std::vector<Vec3> next(S.size()), c(n), d(n);
-  std::vector<uint8_t> is_ctrl(S.size(), 0), held;
-  for (int32_t v : ctrl) is_ctrl[v] = 1;
   const int64_t hold_limit = opt.max_held_fraction > 0.0
       ? std::max<int64_t>(64, static_cast<int64_t>(opt.max_held_fraction * static_cast<double>(S.size())))
       : 0;
+  for (size_t i = 0; i < n; ++i) {
+    c[i] = S[ctrl[i]];
+    aim[i] = left == 1 ? goal[i] : slerp(c[i], goal[i], 1.0 / static_cast<double>(left));
+    d[i] = aim[i] - c[i];
+  }
+  rbf_fit(c, d, field, opt.degree);
+  const double moved = rbf_displace(field, S, next, opt.exec);
+  for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
+  SphereValidity v = validate_sphere_embedding(next, F, opt.exec);
+  int64_t count = 0;
+  if (!v.ok() && hold_limit > 0 && hold_folded(S, next, F, m.is_ctrl, held, hold_limit, count)) {
+    v = validate_sphere_embedding(next, F, opt.exec);
+    if (v.ok()) {
+      ++rep.repaired_steps;
+      rep.held_vertices += count;
+    }
+  }
+  if (v.ok()) {
+    S.swap(next);
+  } else if (may_halve) {
+    return false;
+  } else {
+    // Validity by construction: single-vertex moves whose stars stay positive.
+    if (count > 0) rbf_displace(field, S, next, opt.exec);  // undo the holding: the full proposal again
+    for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
+    ++rep.vertex_steps;
+    rep.refused_moves += apply_by_vertex(S, next, m.R, 3, 20);
+    std::vector<int32_t> stuck;
+    for (size_t i = 0; i < n; ++i)
+      if (S[ctrl[i]] != next[ctrl[i]]) stuck.push_back(ctrl[i]);
+    if (!stuck.empty()) rep.relax_moves += relax_around(S, m, stuck, 6);
+    const SphereValidity after = validate_sphere_embedding(S, F, opt.exec);
+    if (!after.ok())  // cannot happen (every move kept its star positive); checked at the boundary
+      throw Error(std::string("warp: the ") + side + " embedding became invalid in a vertex-by-vertex step: " +
+                  after.summary());
+  }
+  ++rep.steps;
+  rep.step_max_displacement.push_back(moved);
+  return true;
+}
+
+void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector<int32_t>& ctrl,
+              const std::vector<Vec3>& goal, const std::vector<FeaturePair>& pairs, const WarpOptions& opt,
+              const char* side, MeshWarpReport& rep) {
+  const size_t n = ctrl.size();
+  const int32_t nv = static_cast<int32_t>(S.size());
+  MeshRings m;
+  m.R = build_vertex_rings(build_halfedges(F, nv), nv);
+  m.is_ctrl.assign(S.size(), 0);
+  for (int32_t v : ctrl) m.is_ctrl[v] = 1;
+  std::vector<Vec3> next(S.size()), c(n), d(n), aim(n);
+  std::vector<uint8_t> held;
   RbfField field;
   field.radius = opt.radius;
   int64_t left = opt.steps;  // steps left at the current step size
   while (left > 0) {
-    for (size_t i = 0; i < n; ++i) {
-      c[i] = S[ctrl[i]];
-      d[i] = (left == 1 ? goal[i] : slerp(c[i], goal[i], 1.0 / static_cast<double>(left))) - c[i];
-    }
-    rbf_fit(c, d, field, opt.degree);
-    const double moved = rbf_displace(field, S, next, opt.exec);
-    SphereValidity v = validate_sphere_embedding(next, F, opt.exec);
-    int64_t count = 0;
-    if (!v.ok() && hold_limit > 0 && hold_folded(S, next, F, is_ctrl, held, hold_limit, count)) {
-      v = validate_sphere_embedding(next, F, opt.exec);
-      if (v.ok()) {
-        ++rep.repaired_steps;
-        rep.held_vertices += count;
-      }
-    }
-    if (v.ok()) {
-      S.swap(next);
+    if (warp_step(S, F, ctrl, goal, left, rep.retries < opt.max_retries, opt, side, m, field, next, c, d, aim, held, rep)) {
       --left;
-      ++rep.steps;
-      rep.step_max_displacement.push_back(moved);
       continue;
-    }
-    if (rep.retries == opt.max_retries) {
-      std::ostringstream s;
-      s << "warp: the " << side << " embedding folds over at step " << rep.steps + 1 << " (" << left
-        << " steps left) even after " << rep.retries << " step halvings: " << v.summary();
-      if (v.first_bad_face >= 0) {
-        const Tri& t = F[v.first_bad_face];
-        s << "; that face has vertices " << t[0] << ", " << t[1] << ", " << t[2];
-        for (size_t i = 0; i < n; ++i)
-          if (ctrl[i] == t[0] || ctrl[i] == t[1] || ctrl[i] == t[2]) s << " (vertex " << ctrl[i] << " is control " << i << ")";
-      }
-      s << "; try more steps or a larger radius (now " << opt.radius << ")";
-      throw Error(s.str());
     }
     ++rep.retries;
     left *= 2;
+  }
+  // Finishing rounds: controls short of their goals get their neighbourhood relaxed and one more step.
+  auto unfinished = [&] {
+    int32_t first = -1;
+    rep.max_control_residual = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      const double r = (S[ctrl[i]] - goal[i]).norm();
+      if (S[ctrl[i]] != goal[i] && first < 0) first = static_cast<int32_t>(i);
+      rep.max_control_residual = std::max(rep.max_control_residual, r);
+    }
+    return first;
+  };
+  for (int32_t i = unfinished(); i >= 0; i = unfinished()) {
+    if (rep.finishing_rounds == opt.finishing_rounds) {
+      std::ostringstream s;
+      s << "warp: pair " << i << " (\"" << pairs[i].name << "\") cannot be honoured: its " << side
+        << " vertex " << ctrl[i] << " stays " << (S[ctrl[i]] - goal[i]).norm() << " from its goal after "
+        << rep.finishing_rounds << " finishing rounds (the embedding is valid but too compressed there)";
+      throw Error(s.str());
+    }
+    // Rounds of 8 short steps (8, 7, .., 1 steps left) from where the controls are: gentle fields.
+    warp_step(S, F, ctrl, goal, 8 - rep.finishing_rounds % 8, false, opt, side, m, field, next, c, d, aim, held, rep);
+    ++rep.finishing_rounds;
   }
 }
 
@@ -115,6 +235,11 @@ nlohmann::json MeshWarpReport::to_json() const {
           {"retries", retries},
           {"repaired_steps", repaired_steps},
           {"held_vertices", held_vertices},
+          {"vertex_steps", vertex_steps},
+          {"refused_moves", refused_moves},
+          {"relax_moves", relax_moves},
+          {"finishing_rounds", finishing_rounds},
+          {"max_control_residual", max_control_residual},
           {"step_max_displacement", step_max_displacement}};
 }
 
@@ -144,6 +269,8 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
     throw InputError("warp: max_held_fraction must be in [0, 1], got " + std::to_string(opt.max_held_fraction));
   if (opt.degree != 0 && opt.degree != 1)
     throw InputError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
+  if (opt.finishing_rounds < 0 || opt.finishing_rounds > 1000)
+    throw InputError("warp: finishing_rounds must be in 0..1000, got " + std::to_string(opt.finishing_rounds));
   if (opt.max_retries < 0 || opt.max_retries > 20)
     throw InputError("warp: max_retries must be in 0..20, got " + std::to_string(opt.max_retries));
   const size_t n = pairs.size();
@@ -202,8 +329,8 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
     }
 
   if (n > 0) {
-    warp_one(S_src, F_src, cs, goal, opt, "source", rep.source);
-    warp_one(S_tgt, F_tgt, ct, goal, opt, "target", rep.target);
+    warp_one(S_src, F_src, cs, goal, pairs, opt, "source", rep.source);
+    warp_one(S_tgt, F_tgt, ct, goal, pairs, opt, "target", rep.target);
   }
   for (size_t i = 0; i < n; ++i) {
     rep.max_residual = std::max(rep.max_residual, (S_src[cs[i]] - S_tgt[ct[i]]).norm());

@@ -7,14 +7,19 @@
 // vertex by it and projects back onto the sphere (kernels/rbf.hpp); (4) snaps each pair to m exactly.
 //
 // Invariant: after every accepted step, and at the end, both embeddings are valid
-// (validate_sphere_embedding, exact predicates). A step that folds a mesh over is first repaired locally
-// when the fold is small: the vertices (not controls) of the non-positive faces keep their positions of
-// before the step, repeatedly, as long as at most max(64, opt.max_held_fraction |V|) are held. Long
-// slivers need this: their straight edges cannot follow a curved deformation, so no step size avoids
-// the flip. It fails when the held region reaches a control (a fan of slivers ending at a feature, as in
-// some real embeddings). Otherwise the step is reverted and halved (the number of steps left doubles),
-// at most opt.max_retries times per mesh; past that mm::Error is thrown naming the mesh, the step, the
-// flipped count and the first bad face. On return each pair's two sphere points are identical doubles.
+// (validate_sphere_embedding, exact predicates), by construction. A step whose whole proposal folds over
+// is first repaired when the fold is small: the vertices (not controls) of the non-positive faces keep
+// their positions of before the step, as long as at most max(64, opt.max_held_fraction |V|) are held.
+// Otherwise it is reverted and halved (the steps left double), at most opt.max_retries times per mesh.
+// Past that, the proposal is applied vertex by vertex (serial, vertex order, 3 passes; full move, else
+// 1/2, else 1/4): a single-vertex move whose incident faces all stay strictly positive keeps a valid
+// embedding valid (as in kernels/relax.cpp), so the step never fails; vertices refused keep a residual,
+// and controls that fall short get their 3-ring (not controls) relaxed (kernels/relax.hpp) to open the
+// compressed region around them. Each later step aims from where a control is. After the K steps,
+// finishing rounds (at most opt.finishing_rounds) retry the exact goal m for the unfinished controls;
+// mm::Error names the pair if one still cannot reach m. On return each pair's two sphere points are
+// identical doubles. Sliver-rich real embeddings (area distortion up to e^18) need the vertex path: a
+// smooth displacement flips some slivers at any step size.
 // The two meshes are warped independently (they share only the goals m).
 #pragma once
 #include <cstdint>
@@ -38,7 +43,8 @@ struct WarpOptions {
   int32_t steps = 20;        // K, the paper's 10..100; 10, 20 and 50 gave the same distortion (< 1%)
                              // on the measurement above: 20 leaves a margin before fold-overs
   int32_t degree = 1;        // polynomial P of eq. (2): 1 = a0 + A p (the paper's), 0 = a0
-  int32_t max_retries = 10;  // step halvings allowed per mesh before giving up
+  int32_t max_retries = 3;   // step halvings per mesh before the vertex-by-vertex path takes over
+  int32_t finishing_rounds = 50;  // extra steps to bring controls still short of m onto it
   double max_held_fraction = 0.001;  // local repair of a folded step: at most this share of the vertices
                                      // (and at least 64) held back (0: never repair, always halve)
   bool align = true;         // Kabsch rotation of the source sphere first
@@ -50,6 +56,11 @@ struct MeshWarpReport {
   int32_t retries = 0;  // rejected (folded) steps, each followed by a halving
   int32_t repaired_steps = 0;  // folded steps accepted after holding a few vertices back
   int64_t held_vertices = 0;   // vertices held back, summed over those steps
+  int32_t vertex_steps = 0;    // steps applied vertex by vertex (the whole proposal folded over)
+  int64_t refused_moves = 0;   // vertices left short of their proposal in those steps, summed
+  int64_t relax_moves = 0;     // accepted relaxation moves around controls left short
+  int32_t finishing_rounds = 0;  // extra steps after the K steps to put the controls on m
+  double max_control_residual = 0.0;  // largest control-to-goal distance after the last step (0 if met)
   std::vector<double> step_max_displacement;  // per accepted step, largest vertex move (chord)
   nlohmann::json to_json() const;
 };
@@ -68,8 +79,8 @@ struct WarpReport {
 
 // Warps the valid embeddings S_src (faces F_src) and S_tgt (faces F_tgt) in place. Pairs index vertices
 // of each side. Throws mm::InputError for bad pairs or options (index out of range, a vertex in two pairs,
-// steps outside 1..1000, radius <= 0, invalid input embeddings, antipodal pair), mm::Error if validity
-// cannot be kept.
+// steps outside 1..1000, radius <= 0, finishing_rounds outside 0..1000, invalid input embeddings,
+// antipodal pair), mm::Error if a pair cannot reach its goal within the finishing rounds.
 WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src, std::vector<Vec3>& S_tgt,
                            const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
                            const WarpOptions& opt);
