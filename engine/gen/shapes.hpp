@@ -20,25 +20,29 @@ namespace mm {
 TriMesh make_icosphere(int levels);
 
 // A capsule (tube radius 0.2 with hemispherical caps) bent into a U with two arms of length 3 whose
-// surfaces are 0.1 apart. `res` = vertices around the tube (>= 6); faces ~ 2 * res * rings, rings ~ 3.4 res.
+// surfaces are 0.1 apart. `res` = vertices around the tube (6..4096); faces ~ 11 res^2 (752 at res 8,
+// ~1.06M at 300).
 TriMesh make_u_capsule(int res);
 
 // A tube (radius 0.2) swept along a helix of radius 1 and pitch 0.6 for `turns` turns, with round caps.
-// `res` = vertices around the tube (>= 6); faces ~ 2 * res * rings, rings ~ 5 res per turn.
+// `res` = vertices around the tube (6..4096); faces ~ 10 res^2 per turn (~1.05M at res 160, 4 turns).
 TriMesh make_spiral_tube(int res, double turns = 4.0);
 
 // A palm (rounded box) with four long splayed fingers and a thumb, each a chain of capsules blended into
-// the palm. `res` = grid cells along the longest side of the bounding box (>= 48).
+// the palm. `res` = grid cells along the longest side of the bounding box (>= 48); faces ~ 8 res^2
+// (18.7k at 48, ~1.01M at 350).
 TriMesh make_hand(int res);
 
-// A body with 8 long tapering tentacles that curl at their ends. `res` as for make_hand (>= 64).
+// A body with 8 long tapering tentacles that curl at their ends. `res` as for make_hand (>= 64);
+// faces ~ 13 res^2 (54k at 64, ~1.09M at 286).
 TriMesh make_octopus(int res);
 
-// The unit sphere with `spikes` long thin tapering spikes (length 1.2). `res` as for make_hand (>= 48).
+// The unit sphere with `spikes` (1..400) long thin tapering spikes (length 1.2). `res` as for make_hand
+// (>= 48); faces ~ 12 res^2 with 24 spikes (31k at 48, ~1.01M at 288).
 TriMesh make_spiky_blob(int res, int spikes = 24);
 
 // A thin flat plate: a 1 x 1 x 0.02 box with fully rounded edges (radius 0.01). `res` = cells along a side
-// of the flat faces (>= 2).
+// of the flat faces (2..8192); faces ~ 4.8 res^2 (240 at 4, ~0.97M at 450).
 TriMesh make_thin_plate(int res);
 
 // Randomizes connectivity by valid random edge flips (the mesh stays closed and manifold, no degenerate
