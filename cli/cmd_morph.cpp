@@ -9,7 +9,7 @@ namespace mm::cli {
 namespace {
 
 struct MorphArgs {
-  std::string source, target, features, out, topology = "metamesh";
+  std::string source, target, features, out, topology = "metamesh", interpolation = "pose";
   int32_t frames = 30;
   MorphOptions opt;
 };
@@ -18,6 +18,9 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
   sub.add_option("--features", a.features, "feature pairs (JSON: {\"pairs\": [{\"source\": i, \"target\": j}]})");
   sub.add_option("--frames", a.frames, "frames to write, t = 0 and t = 1 included")->capture_default_str();
   sub.add_option("--topology", a.topology, "metamesh | source | target")->capture_default_str();
+  sub.add_option("--interpolation", a.interpolation,
+                 "pose: shapes in a common frame, pose interpolated; linear: eq. (7) in input coordinates")
+      ->capture_default_str();
   sub.add_option("--steps", a.opt.warp.steps, "RBF warp steps K (paper: 10-100)")->capture_default_str();
   sub.add_option("--radius", a.opt.warp.radius, "RBF support radius (chord length on the unit sphere)")
       ->capture_default_str();
@@ -34,6 +37,7 @@ int run(MorphArgs& a) {
   a.opt.features = a.features;
   a.opt.frames = a.frames;
   a.opt.topology = parse_topology(a.topology);
+  a.opt.interpolation = parse_interpolation(a.interpolation);
   const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.out, [](const std::string& stage) {
     std::cerr << "metamorph: " << stage << "\n";
   });

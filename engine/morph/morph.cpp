@@ -13,6 +13,7 @@
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
 #include "engine/morph/interpolate.hpp"
+#include "engine/morph/pose_path.hpp"
 #include "engine/morph/staging_dir.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/warp/features.hpp"
@@ -62,12 +63,25 @@ TriMesh sphere_in_file_order(const Side& s) {
   return out;
 }
 
+// The pose path of the morph: the PCA poses of both inputs, the feature points in input coordinates.
+PosePath pose_path(const MorphComputation& c) {
+  std::vector<Vec3> a, b;
+  for (const FeaturePair& p : c.pairs) {
+    a.push_back(c.src.in.mesh.V[p.source]);
+    b.push_back(c.tgt.in.mesh.V[p.target]);
+  }
+  return make_pose_path(c.src.pose, c.tgt.pose, a, b);
+}
+
 void write_frames(const std::filesystem::path& dir, const TriMesh& start, const std::vector<Vec3>& end,
-                  int32_t frames, const Exec& exec) {
+                  int32_t frames, const PosePath* pose, const Exec& exec) {
   std::filesystem::create_directories(dir);
   auto one = [&](int32_t i, TriMesh& buf) {
     const double t = frames == 1 ? 0.0 : double(i) / double(frames - 1);
-    interpolate(start.V, end, t, buf.V);
+    if (pose)
+      pose->frame(start.V, end, t, buf.V);
+    else
+      interpolate(start.V, end, t, buf.V);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.obj", i);
     write_mesh((dir / name).string(), buf);
@@ -101,6 +115,14 @@ Topology parse_topology(const std::string& s) {
   if (s == "target") return Topology::Target;
   throw InputError("unknown topology '" + s + "' (metamesh, source or target)");
 }
+
+Interpolation parse_interpolation(const std::string& s) {
+  if (s == "pose") return Interpolation::Pose;
+  if (s == "linear") return Interpolation::Linear;
+  throw InputError("unknown interpolation '" + s + "' (pose or linear)");
+}
+
+const char* to_string(Interpolation i) { return i == Interpolation::Pose ? "pose" : "linear"; }
 
 const char* to_string(Topology t) {
   switch (t) {
@@ -219,7 +241,10 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   write_mesh((out.path() / "meta_target.obj").string(), TriMesh{end, start.F});
   write_mesh((out.path() / "sphere_source.obj").string(), sphere_in_file_order(src));
   write_mesh((out.path() / "sphere_target.obj").string(), sphere_in_file_order(tgt));
-  if (opt.frames > 0) write_frames(out.path() / "frames", start, end, opt.frames, exec);
+  const PosePath pose = pose_path(c);
+  if (opt.frames > 0)
+    write_frames(out.path() / "frames", start, end, opt.frames,
+                 opt.interpolation == Interpolation::Pose ? &pose : nullptr, exec);
   const double t_write = t.seconds();
 
   nlohmann::json report = {
@@ -229,6 +254,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
        {{"features", opt.features},
         {"frames", opt.frames},
         {"topology", to_string(opt.topology)},
+        {"interpolation", to_string(opt.interpolation)},
         {"serial", exec.serial},
         {"threads", exec.threads}}},
       {"features", {{"pairs", c.pairs.size()}, {"warnings", c.feature_warnings}, {"max_residual", c.residual}}},

@@ -22,10 +22,16 @@ namespace mm {
 // and vertex order, its vertices mapped onto the other surface through the spherical correspondence.
 enum class Topology { Metamesh, Source, Target };
 
+// How the frames move between t = 0 and t = 1: `pose` (default) interpolates the shapes in a common
+// frame and the pose separately (engine/morph/pose_path.hpp); `linear` is eq. (7) in the inputs' own
+// coordinates.
+enum class Interpolation { Pose, Linear };
+
 struct MorphOptions {
   std::string features;       // feature-pair JSON file; empty: none (PCA frames align the spheres)
   int32_t frames = 30;        // frames written, t = 0 and t = 1 included (0: none)
   Topology topology = Topology::Metamesh;
+  Interpolation interpolation = Interpolation::Pose;
   SphereOptions sphere;
   WarpOptions warp;
   MetameshOptions metamesh;
@@ -73,5 +79,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
 
 Topology parse_topology(const std::string& s);
 const char* to_string(Topology t);
+Interpolation parse_interpolation(const std::string& s);
+const char* to_string(Interpolation i);
 
 }  // namespace mm

@@ -1,0 +1,46 @@
+#include "engine/morph/pose_path.hpp"
+
+#include <cmath>
+
+#include "engine/warp/align.hpp"
+
+namespace mm {
+
+PosePath make_pose_path(const PoseTransform& src, const PoseTransform& tgt, const std::vector<Vec3>& src_points,
+                        const std::vector<Vec3>& tgt_points) {
+  PosePath p{src, tgt, Eigen::Matrix3d::Identity()};
+  if (src_points.size() >= 3 && src_points.size() == tgt_points.size()) {
+    std::vector<Vec3> a, b;
+    for (size_t i = 0; i < src_points.size(); ++i) {
+      a.push_back(src.apply(src_points[i]));
+      b.push_back(tgt.apply(tgt_points[i]));
+    }
+    p.Q = kabsch_rotation(a, b);
+  }
+  return p;
+}
+
+void PosePath::frame(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, double t,
+                     std::vector<Vec3>& out) const {
+  out.resize(P0.size());
+  if (t == 0.0) {
+    out = P0;
+    return;
+  }
+  if (t == 1.0) {
+    out = P1;
+    return;
+  }
+  // World pose of the common frame: x -> M x / s + c, from the source's (M0 = R_s^T Q^T) to the target's.
+  const Eigen::Quaterniond q0(Eigen::Matrix3d(src.R.transpose() * Q.transpose()));
+  const Eigen::Quaterniond q1(Eigen::Matrix3d(tgt.R.transpose()));
+  const Eigen::Matrix3d M = q0.slerp(t, q1).toRotationMatrix();
+  const double s = std::pow(src.scale, 1.0 - t) * std::pow(tgt.scale, t);
+  const Vec3 c = (1.0 - t) * src.center + t * tgt.center;
+  for (size_t i = 0; i < P0.size(); ++i) {
+    const Vec3 x = (1.0 - t) * (Q * src.apply(P0[i])) + t * tgt.apply(P1[i]);
+    out[i] = M * x / s + c;
+  }
+}
+
+}  // namespace mm
