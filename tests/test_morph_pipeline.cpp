@@ -58,7 +58,9 @@ TEST(Morph, WritesAWholeMorph) {
   HausdorffOptions h;
   h.samples = 20000;
   EXPECT_LT(hausdorff_relative(tgt, m1, h), 1e-6);  // t = 1 is the target surface
-  EXPECT_LT(hausdorff_relative(src, m0, h), 0.02);  // t = 0 approximates the source
+  // t = 0 approximates the source: the pseudo-metamesh resamples it at the density of the coarse target
+  // (~340 vertices here), so the bound is loose; the shared-pair tier asks 1% at real resolutions.
+  EXPECT_LT(hausdorff_relative(src, m0, h), 0.1);
   // The sphere outputs keep the inputs' own vertex order and faces.
   const TriMesh s0 = read_mesh((out / "sphere_source.obj").string());
   EXPECT_EQ(s0.F, src.F);
