@@ -96,6 +96,15 @@ int64_t apply_by_vertex(std::vector<Vec3>& S, const std::vector<Vec3>& next, con
   return short_of;
 }
 
+// `rounds` serial relaxation rounds (kernels/relax.hpp, valid-preserving) over m.verts, in their order.
+int64_t relax_region(std::vector<Vec3>& S, const MeshRings& m, int rounds) {
+  const RelaxParams p;
+  int64_t moves = 0;
+  for (int round = 0; round < rounds; ++round)
+    for (int32_t v : m.verts) moves += relax_vertex(S, v, m.R.nbr.data() + m.R.offset[v], m.R.degree(v), p);
+  return moves;
+}
+
 // Relaxes (kernels/relax.hpp, valid-preserving) the non-control vertices within `rings` edges of the
 // controls that have not reached their targets, to open the compressed regions they must cross. Serial,
 // in vertex order, 3 rounds: deterministic whatever the thread count.
@@ -118,11 +127,36 @@ int64_t relax_around(std::vector<Vec3>& S, MeshRings& m, const std::vector<int32
       if (!m.is_ctrl[v]) verts.push_back(v);
   }
   std::sort(verts.begin(), verts.end());
-  const RelaxParams p;
-  int64_t moves = 0;
-  for (int round = 0; round < 5; ++round)
-    for (int32_t v : verts) moves += relax_vertex(S, v, m.R.nbr.data() + m.R.offset[v], m.R.degree(v), p);
-  return moves;
+  return relax_region(S, m, 5);
+}
+
+// Drags control v toward its goal g through a compressed region: the largest move of the great-circle
+// arc (all, 1/2, .., 2^-20) that keeps its star positive, then one relaxation round of the region
+// m.verts (its neighbours follow it), `iters` times or until v is on g. Returns true if v reached g.
+bool drag_control(std::vector<Vec3>& S, MeshRings& m, int32_t v, const Vec3& g, int iters, int64_t& moves) {
+  for (int it = 0; it < iters; ++it) {
+    double f = 1.0;
+    bool moved = false;
+    for (int k = 0; k < 21 && !moved; ++k, f *= 0.5) {
+      const Vec3 x = k == 0 ? g : slerp(S[v], g, f);
+      if (star_positive(S, m.R, v, x)) {
+        S[v] = x;
+        moved = true;
+      }
+    }
+    if (S[v] == g) return true;
+    // Blocked at once (v on the line of a sliver edge): step v off it toward its ring centroid when that
+    // brings it nearer g (else back: the old position is valid, its ring has not moved).
+    const Vec3 old = S[v];
+    if (!moved && relax_vertex(S, v, m.R.nbr.data() + m.R.offset[v], m.R.degree(v), RelaxParams{})) {
+      if ((S[v] - g).norm() < (old - g).norm())
+        ++moves;
+      else
+        S[v] = old;
+    }
+    moves += relax_region(S, m, 1);
+  }
+  return false;
 }
 
 // One step toward the targets of the controls (left = steps left; 1 = the goals themselves). Returns
@@ -217,9 +251,20 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
         << rep.finishing_rounds << " finishing rounds (the embedding is valid but too compressed there)";
       throw Error(s.str());
     }
-    // Rounds of 8 short steps (8, 7, .., 1 steps left) from where the controls are: gentle fields.
+    // Rounds of 8 short steps (8, 7, .., 1 steps left) from where the controls are: gentle fields; every
+    // 8th round, each unfinished control is dragged through its 4-ring.
     warp_step(S, F, ctrl, goal, 8 - rep.finishing_rounds % 8, false, opt, side, m, field, next, c, d, aim, held, rep);
     ++rep.finishing_rounds;
+    if (rep.finishing_rounds % 8 == 0)
+      for (size_t k = 0; k < n; ++k)
+        if (S[ctrl[k]] != goal[k]) {
+          relax_around(S, m, {ctrl[k]}, 4);
+          drag_control(S, m, ctrl[k], goal[k], 1000, rep.relax_moves);
+        }
+    const SphereValidity after = validate_sphere_embedding(S, F, opt.exec);
+    if (!after.ok())  // cannot happen (every move kept its star positive); checked at the boundary
+      throw Error(std::string("warp: the ") + side + " embedding became invalid in a finishing round: " +
+                  after.summary());
   }
 }
 

@@ -44,7 +44,7 @@ struct WarpOptions {
                              // on the measurement above: 20 leaves a margin before fold-overs
   int32_t degree = 1;        // polynomial P of eq. (2): 1 = a0 + A p (the paper's), 0 = a0
   int32_t max_retries = 3;   // step halvings per mesh before the vertex-by-vertex path takes over
-  int32_t finishing_rounds = 50;  // extra steps to bring controls still short of m onto it
+  int32_t finishing_rounds = 100; // extra steps to bring controls still short of m onto it
   double max_held_fraction = 0.001;  // local repair of a folded step: at most this share of the vertices
                                      // (and at least 64) held back (0: never repair, always halve)
   bool align = true;         // Kabsch rotation of the source sphere first
