@@ -122,19 +122,23 @@ bool bisector_search(const std::vector<Vec3>& P, Vec3& r) {
   if (theta <= 0.0) theta += 2.0 * std::numbers::pi;
   double reach = 1e300;
   for (size_t i = 1; i < P.size(); ++i) reach = std::min(reach, (P[i] - k).norm());
+  // The valid candidate with the best minimum angle: the first valid one at halving distances would
+  // often sit a few ulps from k and leave slivers that no later split can resolve.
+  double best = -2.0;  // quality() is -1 when double arithmetic cannot see the face as positive
   for (const double frac : {0.5, 0.25, 0.75, 0.125, 0.875}) {
     const double phi = frac * theta;
     const Vec3 d = std::cos(phi) * u1 + std::sin(phi) * w;
     for (double s = 0.5 * reach; s > 0.0; s *= 0.5) {
       const Vec3 c = snap_to_sphere(k + s * d);
       if (c == k) break;
-      if (split_position_valid(c, P)) {
+      const double q = min_quality(c, P, best);
+      if (q > best && split_position_valid(c, P)) {
+        best = q;
         r = c;
-        return true;
       }
     }
   }
-  return false;
+  return best > -2.0;
 }
 
 }  // namespace
@@ -144,6 +148,30 @@ bool split_position_valid(const Vec3& r, const std::vector<Vec3>& P) {
   for (size_t i = 0; i < n; ++i)
     if (orient_sphere(r, P[i], P[i + 1 == n ? 0 : i + 1]) <= 0) return false;
   return true;
+}
+
+double best_star_position(const std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d,
+                          SplitScratch& scratch, Vec3& x) {
+  std::vector<Vec3>& P = scratch.P;
+  P.resize(d);
+  for (int32_t m = 0; m < d; ++m) P[m] = S[ring[m]];
+  const Vec3& K = S[v];
+  x = K;
+  double best = min_quality(K, P, -1.0);
+  for (int32_t m = 0; m < d; ++m) {  // fan triangle (v, a_m, a_m+1)
+    const Vec3& A = P[m];
+    const Vec3& B = P[m + 1 == d ? 0 : m + 1];
+    for (int a = 1; a < kLevels; ++a)
+      for (int b = 1; a + b < kLevels; ++b) {
+        const Vec3 c = snap_to_sphere(double(a) * K + double(kLevels - a - b) * A + double(b) * B);
+        const double q = min_quality(c, P, best);
+        if (q > best && split_position_valid(c, P)) {
+          best = q;
+          x = c;
+        }
+      }
+  }
+  return best;
 }
 
 SplitPlacement place_split_vertex(const std::vector<Vec3>& S, int32_t k, const int32_t* y, int32_t j,

@@ -27,6 +27,13 @@ struct SplitScratch {
 SplitPlacement place_split_vertex(const std::vector<Vec3>& S, int32_t k, const int32_t* y, int32_t j,
                                   SplitScratch& scratch, Vec3& r);
 
+// Best position x of vertex v inside its own star (closed CCW ring[0..d), valid embedding): S[v] or a
+// point of the same candidate grid over v's fan triangles, maximizing the minimum angle of v's faces among
+// positions keeping every face (x, a_m, a_m+1) strictly positive (exact). Returns that quality (squared
+// sine of the smallest angle). Local repair of slivers that leave a split no representable position.
+double best_star_position(const std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d,
+                          SplitScratch& scratch, Vec3& x);
+
 // Exact test of the invariant above for a position r.
 bool split_position_valid(const Vec3& r, const std::vector<Vec3>& P);
 

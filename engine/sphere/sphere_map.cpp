@@ -87,6 +87,20 @@ void relax_around(std::vector<Vec3>& S, const SplitMesh& m, std::vector<int32_t>
 bool repair_and_place(std::vector<Vec3>& S, const SplitMesh& m, int32_t k, const int32_t* y, int32_t j,
                       SplitScratch& scratch, Vec3& r) {
   std::vector<int32_t> verts, offset, nbr;
+  // Slivers at k (faces whose angle is below what a representable point can resolve) leave no room:
+  // first move k and its neighbours to their best-angled star positions, a few passes.
+  for (int pass = 0; pass < 3; ++pass) {
+    verts.assign(1, k);
+    split_mesh_rings(m, verts, offset, nbr);
+    for (int32_t e = offset[0]; e < offset[1]; ++e) verts.push_back(nbr[e]);
+    split_mesh_rings(m, verts, offset, nbr);
+    for (size_t i = 0; i < verts.size(); ++i) {
+      Vec3 x;
+      best_star_position(S, verts[i], &nbr[offset[i]], offset[i + 1] - offset[i], scratch, x);
+      S[verts[i]] = x;
+    }
+    if (place_split_vertex(S, k, y, j, scratch, r) != SplitPlacement::None) return true;
+  }
   for (int round = 0; round < 20; ++round) {
     verts.assign(1, k);
     relax_around(S, m, verts, 2, 1, offset, nbr);
