@@ -41,6 +41,8 @@ int run(MorphArgs& a) {
   const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.out, [](const std::string& stage) {
     std::cerr << "metamorph: " << stage << "\n";
   });
+  for (const auto& w : r["warp"]["warnings"]) std::cerr << "metamorph: warning: " << w.get<std::string>() << "\n";
+  for (const auto& w : r["features"]["warnings"]) std::cerr << "metamorph: warning: " << w.get<std::string>() << "\n";
   std::cout << "morph " << a.source << " -> " << a.target << ": " << r["morph"]["vertices"] << " vertices, "
             << r["morph"]["faces"] << " faces (" << a.topology << "), " << a.frames << " frames, "
             << r["seconds"]["total"].get<double>() << " s\n"

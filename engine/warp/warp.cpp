@@ -224,13 +224,20 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
   RbfField field;
   field.radius = opt.radius;
   int64_t left = opt.steps;  // steps left at the current step size
-  while (left > 0) {
-    if (warp_step(S, F, ctrl, goal, left, rep.retries < opt.max_retries, opt, side, m, field, next, c, d, aim, held, rep)) {
-      --left;
-      continue;
+  try {
+    while (left > 0) {
+      if (warp_step(S, F, ctrl, goal, left, rep.retries < opt.max_retries, opt, side, m, field, next, c, d, aim,
+                    held, rep)) {
+        --left;
+        continue;
+      }
+      ++rep.retries;
+      left *= 2;
     }
-    ++rep.retries;
-    left *= 2;
+  } catch (const Error& e) {  // the field cannot be fitted; S holds the last accepted (valid) step
+    if (opt.strict) throw;
+    rep.unmet.push_back(std::string("warp: ") + side + " warp stopped: " + e.what());
+    return;
   }
   // Finishing rounds: controls short of their goals get their neighbourhood relaxed and one more step.
   auto unfinished = [&] {
@@ -249,11 +256,20 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
       s << "warp: pair " << i << " (\"" << pairs[i].name << "\") cannot be honoured: its " << side
         << " vertex " << ctrl[i] << " stays " << (S[ctrl[i]] - goal[i]).norm() << " from its goal after "
         << rep.finishing_rounds << " finishing rounds (the embedding is valid but too compressed there)";
-      throw Error(s.str());
+      if (opt.strict) throw Error(s.str());
+      rep.unmet.push_back(s.str());  // lenient: keep the valid embedding, leave the pair short of its goal
+      break;
     }
     // Rounds of 8 short steps (8, 7, .., 1 steps left) from where the controls are: gentle fields; every
     // 8th round, each unfinished control is dragged through its 4-ring.
-    warp_step(S, F, ctrl, goal, 8 - rep.finishing_rounds % 8, false, opt, side, m, field, next, c, d, aim, held, rep);
+    try {
+      warp_step(S, F, ctrl, goal, 8 - rep.finishing_rounds % 8, false, opt, side, m, field, next, c, d, aim, held,
+                rep);
+    } catch (const Error& e) {  // the field cannot be fitted (controls dragged together); S is unchanged
+      if (opt.strict) throw;
+      rep.unmet.push_back(std::string("warp: ") + side + " finishing rounds stopped: " + e.what());
+      break;
+    }
     ++rep.finishing_rounds;
     if (rep.finishing_rounds % 8 == 0)
       for (size_t k = 0; k < n; ++k)
@@ -299,6 +315,7 @@ nlohmann::json WarpReport::to_json() const {
           {"source", source.to_json()},
           {"target", target.to_json()},
           {"max_residual", max_residual},
+          {"final_residual", final_residual},
           {"seconds", seconds},
           {"warnings", warnings}};
 }
@@ -378,9 +395,16 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
     warp_one(S_tgt, F_tgt, ct, goal, pairs, opt, "target", rep.target);
   }
   for (size_t i = 0; i < n; ++i) {
-    rep.max_residual = std::max(rep.max_residual, (S_src[cs[i]] - S_tgt[ct[i]]).norm());
-    S_src[cs[i]] = S_tgt[ct[i]] = goal[i];
+    const double r = (S_src[cs[i]] - S_tgt[ct[i]]).norm();
+    rep.max_residual = std::max(rep.max_residual, r);
+    if (S_src[cs[i]] == goal[i] && S_tgt[ct[i]] == goal[i]) {
+      S_src[cs[i]] = S_tgt[ct[i]] = goal[i];
+    } else {  // a pair left short (lenient mode): no snap, which could fold its stars
+      rep.final_residual = std::max(rep.final_residual, r);
+    }
   }
+  for (const MeshWarpReport* m : {&rep.source, &rep.target})
+    rep.warnings.insert(rep.warnings.end(), m->unmet.begin(), m->unmet.end());
   for (const auto& [S, F, what] : {std::tuple{&S_src, &F_src, "source"}, std::tuple{&S_tgt, &F_tgt, "target"}}) {
     const SphereValidity v = validate_sphere_embedding(*S, *F, opt.exec);
     if (!v.ok())

@@ -48,6 +48,8 @@ struct WarpOptions {
   double max_held_fraction = 0.001;  // local repair of a folded step: at most this share of the vertices
                                      // (and at least 64) held back (0: never repair, always halve)
   bool align = true;         // Kabsch rotation of the source sphere first
+  bool strict = false;       // throw when a pair cannot reach its goal; otherwise the embeddings stay
+                             // valid, the pair is left apart (final_residual) and a warning says so
   Exec exec;
 };
 
@@ -61,6 +63,7 @@ struct MeshWarpReport {
   int64_t relax_moves = 0;     // accepted relaxation moves around controls left short
   int32_t finishing_rounds = 0;  // extra steps after the K steps to put the controls on m
   double max_control_residual = 0.0;  // largest control-to-goal distance after the last step (0 if met)
+  std::vector<std::string> unmet;     // lenient mode: why a pair was left short of its goal
   std::vector<double> step_max_displacement;  // per accepted step, largest vertex move (chord)
   nlohmann::json to_json() const;
 };
@@ -72,6 +75,7 @@ struct WarpReport {
   double radius = 0.0;
   int32_t degree = 1;
   double max_residual = 0.0;  // largest |s - t| over the pairs before the final snap
+  double final_residual = 0.0;  // largest |s - t| after it (0 unless a pair was left short)
   double seconds = 0.0;
   std::vector<std::string> warnings;  // two pairs within 1e-3, or to be stretched/compressed by > 4x
   nlohmann::json to_json() const;
