@@ -65,6 +65,19 @@ nlohmann::json pair_summary(const BatchPair& p, const nlohmann::json& r) {
           {"feature_residual", r["features"]["max_residual"]}};
 }
 
+// The "totals" block of batch.json; faces = input faces of the pairs that succeeded.
+nlohmann::json totals_json(size_t pairs, int64_t ok, int64_t failed, int64_t interrupted, double seconds,
+                           double faces, double peak_mb) {
+  return {{"pairs", pairs},
+          {"ok", ok},
+          {"failed", failed},
+          {"interrupted", interrupted},
+          {"seconds", seconds},
+          {"pairs_per_minute", seconds > 0 ? 60.0 * ok / seconds : 0.0},
+          {"input_faces_per_second", seconds > 0 ? faces / seconds : 0.0},
+          {"peak_memory_mb", peak_mb}};
+}
+
 // Default concurrency: pairs at once when they are small, one pair with every core when a pair is large
 // (memory, and a large pair's kernels already keep the cores busy). Decided on input file sizes.
 int32_t default_jobs(const std::vector<BatchPair>& pairs) {
@@ -253,15 +266,7 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
       {"jobs", jobs},
       {"threads_per_job", threads_per_job},
       {"pairs", results},
-      {"totals",
-       {{"pairs", pairs.size()},
-        {"ok", ok},
-        {"failed", failed},
-        {"interrupted", interrupted},
-        {"seconds", seconds},
-        {"pairs_per_minute", seconds > 0 ? 60.0 * ok / seconds : 0.0},
-        {"input_faces_per_second", seconds > 0 ? faces / seconds : 0.0},
-        {"peak_memory_mb", peak_memory_mb()}}}};
+      {"totals", totals_json(pairs.size(), ok, failed, interrupted, seconds, double(faces), peak_memory_mb())}};
   write_json_atomic(out_dir / "batch.json", summary);
   return summary;
 }
@@ -288,14 +293,7 @@ nlohmann::json merge_batches(const std::vector<std::string>& paths) {
     faces += t.value("input_faces_per_second", 0.0) * t.value("seconds", 0.0);
     peak = std::max(peak, t.value("peak_memory_mb", 0.0));
   }
-  merged["totals"] = {{"pairs", merged["pairs"].size()},
-                      {"ok", ok},
-                      {"failed", failed},
-                      {"interrupted", interrupted},
-                      {"seconds", seconds},
-                      {"pairs_per_minute", seconds > 0 ? 60.0 * ok / seconds : 0.0},
-                      {"input_faces_per_second", seconds > 0 ? faces / seconds : 0.0},
-                      {"peak_memory_mb", peak}};
+  merged["totals"] = totals_json(merged["pairs"].size(), ok, failed, interrupted, seconds, faces, peak);
   return merged;
 }
 
