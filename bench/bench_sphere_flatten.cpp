@@ -7,6 +7,7 @@
 #include <random>
 
 #include "engine/core/halfedges.hpp"
+#include "engine/gen/shapes.hpp"
 #include "engine/gen/subdivide.hpp"
 #include "kernels/flatten.hpp"
 
@@ -24,13 +25,7 @@ const Case& noisy_icosphere(int levels) {
   static Case cases[8];
   Case& c = cases[levels];
   if (!c.mesh.V.empty()) return c;
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  TriMesh m;
-  m.V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  m.F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  TriMesh m = make_icosahedron();
   for (int l = 0; l < levels; ++l) {
     for (Vec3& p : m.V) p.normalize();
     m = subdivide_midpoint(m);

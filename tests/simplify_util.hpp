@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/core/mesh.hpp"
+#include "engine/gen/shapes.hpp"
 #include "engine/gen/subdivide.hpp"
 
 namespace mm::test {
@@ -16,13 +17,7 @@ namespace mm::test {
 // Icosahedron, `levels` midpoint subdivisions (20 * 4^levels faces), pushed onto a bumpy ellipsoid with a
 // little deterministic radial noise. Asymmetric, so its PCA frame is unique.
 inline TriMesh make_blob(int levels, uint64_t seed = 1) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  TriMesh m;
-  m.V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  m.F = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-         {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  TriMesh m = make_icosahedron();
   for (int i = 0; i < levels; ++i) m = subdivide_midpoint(m);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);

@@ -8,6 +8,7 @@
 #include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
 #include "engine/core/sphere_embedding.hpp"
+#include "engine/gen/shapes.hpp"
 #include "engine/gen/subdivide.hpp"
 #include "engine/sphere/flatten.hpp"
 #include "kernels/flatten.hpp"
@@ -16,19 +17,8 @@ using namespace mm;
 
 namespace {
 
-TriMesh icosahedron() {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  TriMesh m;
-  m.V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  m.F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  return m;
-}
-
 TriMesh icosphere(int levels) {
-  TriMesh m = icosahedron();
+  TriMesh m = make_icosahedron();
   for (Vec3& p : m.V) p.normalize();
   for (int l = 0; l < levels; ++l) {
     m = subdivide_midpoint(m);
@@ -81,7 +71,7 @@ FlattenOptions serial_options() {
 }  // namespace
 
 TEST(FlattenCurvature, RegularIcosahedronAngleDefect) {
-  const TriMesh m = icosahedron();
+  const TriMesh m = make_icosahedron();
   const Halfedges he = build_halfedges(m.F, m.num_vertices());
   const VertexRings R = build_vertex_rings(he, m.num_vertices());
   const double chi = flatten_mean_face_area_serial(m.V, m.F);

@@ -5,19 +5,14 @@
 #include <random>
 
 #include "engine/core/sphere_embedding.hpp"
+#include "engine/gen/shapes.hpp"
 #include "engine/gen/subdivide.hpp"
 #include "kernels/predicates.hpp"
 
 namespace mm::warp_test {
 
 inline TriMesh icosphere(int level) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  TriMesh m;
-  m.V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  m.F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  TriMesh m = make_icosahedron();
   for (int i = 0; i < level; ++i) m = subdivide_midpoint(m);
   for (Vec3& p : m.V) p = snap_to_sphere(p);
   return m;

@@ -16,6 +16,10 @@
 
 namespace mm {
 
+// The regular icosahedron (12 vertices at (0, +-1, +-g) and its cyclic permutations, g the golden ratio;
+// 20 faces, counter-clockwise from outside), not normalized.
+TriMesh make_icosahedron();
+
 // Icosahedron subdivided `levels` times, vertices projected to the unit sphere: 20 * 4^levels faces.
 TriMesh make_icosphere(int levels);
 

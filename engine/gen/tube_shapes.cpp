@@ -21,9 +21,7 @@ void require_around(int res, const char* name) {
 }
 }  // namespace
 
-TriMesh make_icosphere(int levels) {
-  if (levels < 0 || levels > 9)
-    throw InputError("make_icosphere: " + std::to_string(levels) + " levels, expected 0..9");
+TriMesh make_icosahedron() {
   const double g = (1.0 + std::sqrt(5.0)) / 2.0;
   TriMesh mesh;
   mesh.V = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
@@ -31,6 +29,13 @@ TriMesh make_icosphere(int levels) {
   mesh.F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
             {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
             {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  return mesh;
+}
+
+TriMesh make_icosphere(int levels) {
+  if (levels < 0 || levels > 9)
+    throw InputError("make_icosphere: " + std::to_string(levels) + " levels, expected 0..9");
+  TriMesh mesh = make_icosahedron();
   for (Vec3& p : mesh.V) p.normalize();
   for (int l = 0; l < levels; ++l) {
     mesh = subdivide_midpoint(mesh);
