@@ -2,6 +2,7 @@
 // the spherical parameterization (paper 3.3) of one mesh, written in the file's vertex order.
 #include <fstream>
 #include <iostream>
+#include <map>
 
 #include "cli/commands.hpp"
 #include "engine/check/prepare_input.hpp"
@@ -62,6 +63,17 @@ Register reg(30, [](CLI::App& app, int* status) {
       ->check(CLI::Range(4, 1 << 30))
       ->capture_default_str();
   sub->add_flag("--no-relax", a->no_relax, "no relaxation (splits only)");
+  sub->add_option("--relax-target", a->opt.relax_target, "relaxation target: area (3D area shares) or uniform (ring centroid)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, RelaxTarget>{{"area", RelaxTarget::Area}, {"uniform", RelaxTarget::Uniform}}))
+      ->capture_default_str();
+  sub->add_option("--relax-sweeps", a->opt.relax_sweeps, "relaxation sweeps each time the mesh grows by 1.5x")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
+  sub->add_option("--split-relax", a->opt.split_relax_rounds, "relaxation rounds of the two vertices of each split")
+      ->check(CLI::Range(0, 100))->capture_default_str();
+  sub->add_option("--relax-budget", a->opt.relax_budget, "vertex moves per relaxation level (more sweeps on small levels)")
+      ->check(CLI::Range(int64_t(0), int64_t(1) << 40))->capture_default_str();
+  sub->add_option("--relax-iterations", a->opt.relax_iterations, "final relaxation sweeps at full resolution")
+      ->check(CLI::Range(0, 100000))->capture_default_str();
   sub->add_flag("--tetrahedron", a->opt.force_tetrahedron, "skip the flattening: the guaranteed path");
   add_exec_options(*sub, a->opt.exec);
   sub->callback([a, status] { *status = run(*a); });

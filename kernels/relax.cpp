@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "kernels/predicates.hpp"
 
@@ -38,7 +39,8 @@ void color_relax_graph(RelaxGraph& g, std::vector<int32_t>& row_of) {
 
 namespace {
 
-constexpr double kSliver = 1e-4;  // squared sine of about 0.6 degrees
+constexpr double kSliver = 1e-4;     // squared sine of about 0.6 degrees
+constexpr double kEqualShare = 0.1;  // RelaxTarget::Area: weight of equal shares in each face's target
 
 inline bool star_positive(const Vec3& x, const std::vector<Vec3>& S, const int32_t* ring, int32_t d) {
   for (int32_t i = 0; i < d; ++i)
@@ -85,12 +87,16 @@ inline void target_of(const std::vector<Vec3>& S, int32_t v, const int32_t* ring
     const int32_t n = (i + 1) % d;
     const double c = px[i] * py[n] - py[i] * px[n];
     const double gx = -(py[n] - py[i]), gy = px[n] - px[i];
-    const double rhs = csum * w[i] / wsum - c;
-    gxx += gx * gx;
-    gxy += gx * gy;
-    gyy += gy * gy;
-    bx += gx * rhs;
-    by += gy * rhs;
+    // Shares blended with equal ones: coarse levels have needle faces in 3D, whose tiny targets would
+    // pull their spherical triangles flat onto great circles.
+    const double share = (1.0 - kEqualShare) * w[i] / wsum + kEqualShare / d;
+    const double target = csum * share, rhs = target - c;
+    const double iw = target > 0.0 ? 1.0 / target : 0.0;  // relative error: small faces are not sacrificed
+    gxx += iw * gx * gx;
+    gxy += iw * gx * gy;
+    gyy += iw * gy * gy;
+    bx += iw * gx * rhs;
+    by += iw * gy * rhs;
   }
   const double mu = p.area_regularization * (gxx + gyy) / d;
   gxx += mu;
@@ -103,30 +109,42 @@ inline void target_of(const std::vector<Vec3>& S, int32_t v, const int32_t* ring
   t = x + qx * e1 + qy * e2;
 }
 
-// Smallest squared sine of the angles of the chord triangles (x, a_i, a_i+1).
-inline double star_quality(const Vec3& x, const std::vector<Vec3>& S, const int32_t* ring, int32_t d) {
-  double q = 1.0;
-  for (int32_t i = 0; i < d; ++i) {
-    const Vec3 &a = S[ring[i]], &b = S[ring[i + 1 == d ? 0 : i + 1]];
-    const Vec3 da = a - x, db = b - x, e = b - a;
-    const double la = da.squaredNorm(), lb = db.squaredNorm(), le = e.squaredNorm();
-    q = std::min(q, da.cross(db).squaredNorm() * std::min({la, lb, le}) / (la * lb * le));
-  }
-  return q;
+// Squared sine of the smallest angle of the chord triangle (x, a, b) seen along x: the normal's radial
+// part (det(x, a, b)) in place of its length, so that a large triangle whose corners lie near one great
+// circle, flat on the sphere but well-shaped as a chord triangle, scores near 0 too.
+inline double face_quality(const Vec3& x, const Vec3& a, const Vec3& b) {
+  const Vec3 da = a - x, db = b - x, e = b - a;
+  const double la = da.squaredNorm(), lb = db.squaredNorm(), le = e.squaredNorm();
+  const double h = da.cross(db).dot(x);
+  return h * h * std::min({la, lb, le}) / (la * lb * le);
+}
+
+// No face of the star becomes a sliver, and none already below the floor gets worse: floor_i =
+// min(quality before the move, kSliver). Per face, so that one sliver in a star does not license others
+// (with a star-wide floor, slivers spread over many sweeps until stars go numerically flat).
+inline bool keeps_quality(const Vec3& c, const std::vector<Vec3>& S, const int32_t* ring, int32_t d,
+                          const double* floor) {
+  for (int32_t i = 0; i < d; ++i)
+    if (!(face_quality(c, S[ring[i]], S[ring[i + 1 == d ? 0 : i + 1]]) >= floor[i])) return false;
+  return true;
 }
 
 }  // namespace
 
 bool relax_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d, const RelaxParams& p) {
+  constexpr int32_t kMax = 64;
+  if (d > kMax) return false;  // such hubs keep their place
   const Vec3 x = S[v];
   Vec3 t;
   target_of(S, v, ring, d, p, t);
   t = snap_to_sphere(t);
-  // Never make the star's worst angle worse than it is (or than a sliver floor): no new slivers.
-  const double floor = std::min(star_quality(x, S, ring, d), kSliver);
-  for (const double step : {1.0, 0.5, 0.25}) {
+  double floor[kMax];
+  for (int32_t i = 0; i < d; ++i)
+    floor[i] = std::min(face_quality(x, S[ring[i]], S[ring[i + 1 == d ? 0 : i + 1]]), kSliver);
+  double step = 1.0;
+  for (int32_t halvings = 0; halvings < p.max_halvings; ++halvings, step *= 0.5) {
     const Vec3 c = step == 1.0 ? t : snap_to_sphere(x + step * (t - x));
-    if (c != x && star_quality(c, S, ring, d) >= floor && star_positive(c, S, ring, d)) {
+    if (c != x && keeps_quality(c, S, ring, d, floor) && star_positive(c, S, ring, d)) {
       S[v] = c;
       return true;
     }

@@ -36,6 +36,7 @@ struct RelaxParams {
   RelaxTarget target = RelaxTarget::Uniform;
   const std::vector<Vec3>* V3 = nullptr;  // 3D positions (required by RelaxTarget::Area)
   double area_regularization = 0.1;        // RelaxTarget::Area: pull toward the ring centroid
+  int32_t max_halvings = 10;               // step halvings before a move is given up
 };
 
 // Runs the sweeps over g; returns the number of accepted moves. S must be a valid embedding on g.

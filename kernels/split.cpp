@@ -27,16 +27,17 @@ namespace {
 
 constexpr int kLevels = 8;  // 3 levels of 1-to-4 subdivision: 8 segments per edge
 
-// Squared sine of the smallest angle of the chord triangle (r, a, b), or -1 if it is not positive
-// in double arithmetic (the exact test comes later).
+// Squared sine of the smallest angle of the chord triangle (r, a, b) seen along r (the normal's radial
+// part det(r, a, b) in place of its length: near 0 also for a large triangle flat on a great circle), or
+// -1 if it is not positive in double arithmetic (the exact test comes later).
 inline double quality(const Vec3& r, const Vec3& a, const Vec3& b) {
   const Vec3 da = a - r, db = b - r, e = b - a;
-  const Vec3 n = da.cross(db);
-  if (!(n.dot(r) > 0.0)) return -1.0;
+  const double h = da.cross(db).dot(r);
+  if (!(h > 0.0)) return -1.0;
   const double la = da.squaredNorm(), lb = db.squaredNorm(), le = e.squaredNorm();
   const double prod = la * lb * le;
   if (!(prod > 0.0)) return -1.0;
-  return n.squaredNorm() * std::min({la, lb, le}) / prod;
+  return h * h * std::min({la, lb, le}) / prod;
 }
 
 // Min over the new faces around r, stopping early once below `floor`.

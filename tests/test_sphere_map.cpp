@@ -84,6 +84,23 @@ TEST(SphereMap, HardShapesTwoResolutions) { hard_shapes(false); }
 
 TEST(SphereMap, HardShapesTetrahedronPath) { hard_shapes(true); }
 
+// Regression: with uniform (ring centroid) targets, long limbs were crushed exponentially (area |log|
+// mean 7-13 on these shapes); the area target keeps it below 1.
+TEST(SphereMap, AreaTargetKeepsLimbsUniformCrushesThem) {
+  for (const char* name : {"u-capsule", "octopus"}) {
+    SCOPED_TRACE(name);
+    const TriMesh m = normalized(make_shape(name, name[0] == 'u' ? 16 : 64));
+    SphereOptions opt;
+    const SphereResult area = sphere_map(m, opt);
+    opt.relax_target = RelaxTarget::Uniform;
+    const SphereResult uniform = sphere_map(m, opt);
+    expect_valid(m, area);
+    expect_valid(m, uniform);
+    EXPECT_LT(area.report.distortion.area_log_mean, 1.0);
+    EXPECT_GT(uniform.report.distortion.area_log_mean, 3.0 * area.report.distortion.area_log_mean);
+  }
+}
+
 TEST(SphereMapShared, EveryModel) {
   const std::filesystem::path dir = MM_SHARED_MODELS;
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no shared models";
@@ -97,6 +114,8 @@ TEST(SphereMapShared, EveryModel) {
       const SphereResult res = sphere_map(m, opt);
       SCOPED_TRACE(name);
       expect_valid(m, res);
+      // The area-target relaxation: limbs keep their share (uniform targets gave 2.6-4.4 here).
+      if (!tet) EXPECT_LT(res.report.distortion.area_log_mean, 0.5);
       std::cout << name << " " << res.report.to_json().dump() << "\n";
     }
   }

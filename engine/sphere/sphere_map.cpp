@@ -214,6 +214,17 @@ SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
   rp.V3 = &mesh.V;
   int64_t alive = s.vertices, relaxed_at = s.vertices;
   double relax_seconds = 0.0;
+  // Sweeps at a level: at least relax_sweeps, more on small meshes (relax_budget moves per level), where
+  // a sweep is cheap and a few sweeps only reach a few rings.
+  auto level_relax = [&] {
+    Timer tr;
+    build_graph(m, g, row_of);
+    rp.sweeps = static_cast<int32_t>(std::clamp<int64_t>(opt.relax_budget / alive, opt.relax_sweeps, 1000));
+    rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
+    relaxed_at = alive;
+    relax_seconds += tr.seconds();
+  };
+  if (opt.relax) level_relax();
   for (size_t i = rec.size(); i-- > 0;) {
     const int32_t r = rec.removed[i], k = rec.kept[i];
     const int32_t* y = &rec.ring[rec.ring_offset[i] + 1];
@@ -242,15 +253,15 @@ SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
     if (how != SplitPlacement::Grid) {  // a cramped star: heal the neighbourhood before it cascades
       local.assign({r, k});
       relax_around(S, m, local, 1, 3, local_offset, local_nbr);
+    } else if (opt.relax && opt.split_relax_rounds > 0) {
+      local.assign({r, k});
+      split_mesh_rings(m, local, local_offset, local_nbr);
+      for (int32_t round = 0; round < opt.split_relax_rounds; ++round)
+        for (int q = 0; q < 2; ++q)
+          relax_vertex(S, local[q], &local_nbr[local_offset[q]], local_offset[q + 1] - local_offset[q], rp);
     }
     ++rep.splits;
-    if (opt.relax && double(++alive) >= opt.relax_growth * double(relaxed_at) && i > 0) {
-      Timer tr;
-      build_graph(m, g, row_of);
-      rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
-      relaxed_at = alive;
-      relax_seconds += tr.seconds();
-    }
+    if (opt.relax && double(++alive) >= opt.relax_growth * double(relaxed_at) && i > 0) level_relax();
   }
   rep.t_splits = t.seconds() - relax_seconds;
   rep.split_validity = validate_sphere_embedding(S, mesh.F, opt.exec);

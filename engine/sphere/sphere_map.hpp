@@ -2,8 +2,11 @@
 // Pipeline: simplify (3.2) -> coarse embedding (3.3.1/3.3.2 flattening and projection; when that fails,
 // the guaranteed path: simplify further to a tetrahedron, embedded as a regular tetrahedron) -> the
 // vertex split sequence (3.3.3), every re-inserted vertex placed where its new faces are positive under
-// the exact predicate -> relaxation interleaved each time the vertex count grows by relax_growth, and at
-// the end.
+// the exact predicate, and its two vertices relaxed right away -> relaxation of the whole mesh at the
+// coarse level, each time the vertex count grows by relax_growth (more sweeps on small levels, where they
+// are cheap and needed: a limb's share of the sphere is settled while it has few vertices), and at the end.
+// The default relaxation target gives faces their 3D share of area: uniform (ring centroid) targets are a
+// Tutte embedding in the limit and crush limbs exponentially.
 // Invariant: the embedding is valid (all faces positive, degree 1) after every split and every move;
 // the result is checked at the end and an invalid one is never returned (mm::Error instead).
 #pragma once
@@ -31,8 +34,10 @@ struct SphereOptions {
   bool relax = true;
   int32_t relax_sweeps = 3;          // each time the vertex count grows by relax_growth
   double relax_growth = 1.5;
+  int64_t relax_budget = 100000;     // vertex moves per level: more sweeps while the mesh is small
   int32_t relax_iterations = 10;     // final sweeps at full resolution
-  RelaxTarget relax_target = RelaxTarget::Uniform;
+  int32_t split_relax_rounds = 2;    // after each split: moves of the two split vertices
+  RelaxTarget relax_target = RelaxTarget::Area;
   Exec exec;
 };
 
