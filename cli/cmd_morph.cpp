@@ -27,6 +27,11 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
   sub.add_option("--coarse", a.opt.sphere.max_coarse, "largest coarse mesh handed to curvature flattening")
       ->capture_default_str();
   sub.add_flag("--no-relax", [&a](int64_t) { a.opt.sphere.relax = false; }, "skip the spherical relaxation");
+  sub.add_option("--source-tolerance", a.opt.metamesh.source_tolerance,
+                 "metamesh: refine faces farther than this fraction of the source diagonal from the source "
+                 "(0: the paper's pseudo-metamesh only)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   sub.add_option("--error-samples", a.opt.error_samples, "area samples per side for the approximation errors")
       ->capture_default_str();
   add_exec_options(sub, a.opt.exec);

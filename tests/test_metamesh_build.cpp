@@ -190,6 +190,31 @@ TEST(Metamesh, DeterministicForAnyThreadCount) {
   EXPECT_TRUE(same_bits(one.source_pos, b.source_pos));
 }
 
+// The error-driven levels (beyond the paper): a coarse target over a bumpy fine source, where the paper's
+// pseudo-metamesh bridges the bumps; with the tolerance every face passes the probe test and the sampled
+// Hausdorff distance drops.
+TEST(Metamesh, SourceToleranceBoundsTheFaceErrors) {
+  const Case c = make_case(0, 4, 2, 1, 3, 1);
+  MetameshOptions paper, refined;
+  paper.source_tolerance = 0.0;
+  refined.source_tolerance = 0.001;
+  refined.error_rounds = 20;
+  const Metamesh a = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, paper);
+  const Metamesh b = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, refined);
+  check_metamesh(c, b);
+  EXPECT_EQ(a.report.error_rounds, 0);
+  EXPECT_GT(b.report.error_rounds, 0);
+  EXPECT_EQ(b.report.faces_over_tolerance, 0);
+  EXPECT_LE(b.report.max_face_error, 0.001);
+  HausdorffOptions h;
+  h.samples = 20000;
+  const double ha = hausdorff_relative(c.src.mesh, TriMesh{a.source_pos, a.F}, h);
+  const double hb = hausdorff_relative(c.src.mesh, TriMesh{b.source_pos, b.F}, h);
+  std::printf("paper metamesh %.4g, with the tolerance %.4g (N_V %zu -> %zu)\n", ha, hb, a.S.size(), b.S.size());
+  EXPECT_LT(hb, 0.5 * ha);
+  EXPECT_LT(hb, 0.002);
+}
+
 TEST(Metamesh, DepthCapLeavesAValidMesh) {
   const Case c = make_case(0, 5, 0, 1, 2, 0);  // 10242 source vertices in 128 target faces
   MetameshOptions opt;

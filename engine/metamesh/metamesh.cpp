@@ -1,8 +1,14 @@
 // Paper 3.5 pipeline; see metamesh.hpp.
 #include "engine/metamesh/metamesh.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
+#include "engine/check/closest_point.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/timer.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
@@ -10,6 +16,70 @@
 #include "kernels/locate.hpp"
 
 namespace mm {
+namespace {
+
+// err[f], the source-side error of face f at t = 0, the larger of: the distance from a source vertex
+// located in f to f's triangle (a cut tip), and the distance between the source surface and f's triangle
+// at 7 points of f (centroid, edge midpoints, inner points; a face bridging a valley): the distance from the surface point that
+// eq. (6) gives there to f's triangle (a point slid along the surface is no error).
+void face_errors(const Metamesh& M, const std::vector<Vec3>& V, const std::vector<int32_t>& loc,
+                 const SphereLocator& source_locator, const TriMesh& source3d, const std::vector<int32_t>& todo,
+                 const Exec& exec, std::vector<Vec3>& probes, std::vector<double>& probe_err, std::vector<double>& err) {
+  constexpr int kProbes = 7;
+  probes.resize(kProbes * todo.size());  // per face: centroid, edge midpoints, the corners' inner points
+  auto on_sphere = [&](size_t lo, size_t hi) {
+    for (size_t j = lo; j < hi; ++j) {
+      const Tri& t = M.F[todo[j]];
+      const Vec3 &a = M.S[t[0]], &b = M.S[t[1]], &c = M.S[t[2]];
+      Vec3* q = &probes[kProbes * j];
+      q[0] = (a + b + c).normalized();
+      q[1] = (a + b).normalized();
+      q[2] = (b + c).normalized();
+      q[3] = (c + a).normalized();
+      q[4] = (4.0 * a + b + c).normalized();
+      q[5] = (a + 4.0 * b + c).normalized();
+      q[6] = (a + b + 4.0 * c).normalized();
+    }
+  };
+  std::vector<double> d(loc.size());
+  auto vertex_side = [&](size_t lo, size_t hi) {
+    for (size_t p = lo; p < hi; ++p) {
+      const Tri& t = M.F[loc[p]];
+      d[p] = point_triangle_distance2(V[p], M.source_pos[t[0]], M.source_pos[t[1]], M.source_pos[t[2]]);
+    }
+  };
+  std::vector<Vec3> surface;
+  auto probe_side = [&](size_t lo, size_t hi) {
+    for (size_t j = lo; j < hi; ++j) {
+      const Tri& t = M.F[todo[j]];
+      const Vec3 &a = M.source_pos[t[0]], &b = M.source_pos[t[1]], &c = M.source_pos[t[2]];
+      double e2 = 0.0;
+      for (int i = 0; i < kProbes; ++i) e2 = std::max(e2, point_triangle_distance2(surface[kProbes * j + i], a, b, c));
+      probe_err[todo[j]] = e2;
+    }
+  };
+  probe_err.resize(M.F.size(), 0.0);
+  if (exec.serial) {
+    on_sphere(0, todo.size());
+    vertex_side(0, loc.size());
+  } else {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 4096),
+                      [&](const tbb::blocked_range<size_t>& r) { on_sphere(r.begin(), r.end()); });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, loc.size(), 4096),
+                      [&](const tbb::blocked_range<size_t>& r) { vertex_side(r.begin(), r.end()); });
+  }
+  surface = map_to_surface(probes, source_locator, source3d, exec);
+  if (exec.serial)
+    probe_side(0, todo.size());
+  else
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 4096),
+                      [&](const tbb::blocked_range<size_t>& r) { probe_side(r.begin(), r.end()); });
+  err = probe_err;
+  for (size_t p = 0; p < loc.size(); ++p) err[loc[p]] = std::max(err[loc[p]], d[p]);
+  for (double& e : err) e = std::sqrt(e);
+}
+
+}  // namespace
 
 std::string MetameshReport::to_json() const {
   std::ostringstream s;
@@ -18,6 +88,10 @@ std::string MetameshReport::to_json() const {
     << ", \"target_vertices\": " << target_vertices << ", \"red_splits\": " << red_splits
     << ", \"green_splits\": " << green_splits << ", \"refused_splits\": " << refused_splits
     << ", \"walked_points\": " << walked_points << ", \"depth\": " << depth << ", \"faces_over\": " << faces_over
+    << ", \"error_rounds\": " << error_rounds << ", \"error_splits\": " << error_splits
+    << ", \"faces_over_tolerance\": " << faces_over_tolerance << ", \"max_face_error\": " << max_face_error
+    << ", \"seconds_error\": " << seconds_error
+
     << ", \"seconds_locate\": " << seconds_locate << ", \"seconds_refine\": " << seconds_refine
     << ", \"seconds_map\": " << seconds_map << ", \"seconds_total\": " << seconds_total << "}";
   return s.str();
@@ -66,6 +140,47 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
   t.reset();
   M.source_pos = map_to_surface(M.S, source_locator, source3d, opt.exec);
   r.seconds_map = t.seconds();
+
+  // Error-driven levels; after the first, only the faces a level changed or added are probed again.
+  const double diag = bbox_diagonal(source3d.V), tol = opt.source_tolerance * diag;
+  std::vector<double> err, probe_err;
+  std::vector<int32_t> over, todo(M.F.size());
+  std::vector<Vec3> probes;
+  std::vector<Tri> before;
+  for (size_t f = 0; f < todo.size(); ++f) todo[f] = static_cast<int32_t>(f);
+  for (int32_t round = 0; opt.source_tolerance > 0.0; ++round) {
+    t.reset();
+    face_errors(M, source3d.V, loc, source_locator, source3d, todo, opt.exec, probes, probe_err, err);
+    over.clear();
+    double worst = 0.0;
+    for (size_t f = 0; f < err.size(); ++f) {
+      worst = std::max(worst, err[f]);
+      if (err[f] > tol) over.push_back(static_cast<int32_t>(f));
+    }
+    r.faces_over_tolerance = static_cast<int64_t>(over.size());
+    r.max_face_error = worst / diag;
+    r.seconds_error += t.seconds();
+    if (over.empty() || round == opt.error_rounds) break;
+    t.reset();
+    const size_t old_nv = M.S.size();
+    before = M.F;
+    const RefineStats es = refine_faces(M.S, M.target_pos, M.F, twin, S_src, loc, over, opt.exec);
+    r.seconds_refine += t.seconds();
+    if (es.levels == 0) break;  // every split refused
+    ++r.error_rounds;
+    r.error_splits += es.red_splits;
+    r.green_splits += es.green_splits;
+    r.refused_splits += es.refused_splits;
+    r.walked_points += es.walked_points;
+    todo.clear();
+    for (size_t f = 0; f < M.F.size(); ++f)
+      if (f >= before.size() || M.F[f] != before[f]) todo.push_back(static_cast<int32_t>(f));
+    t.reset();
+    const std::vector<Vec3> fresh(M.S.begin() + static_cast<std::ptrdiff_t>(old_nv), M.S.end());
+    const std::vector<Vec3> mapped = map_to_surface(fresh, source_locator, source3d, opt.exec);
+    M.source_pos.insert(M.source_pos.end(), mapped.begin(), mapped.end());
+    r.seconds_map += t.seconds();
+  }
 
   r.vertices = static_cast<int64_t>(M.S.size());
   r.faces = static_cast<int64_t>(M.F.size());

@@ -3,6 +3,8 @@
 // retriangulate their neighbours (engine/metamesh/refine.hpp) until each face holds at most one; then the
 // target positions are the target's own vertices and the 3D midpoints of split edges, and the source
 // positions are eq. (6) (engine/metamesh/map_to_surface.hpp). Paper 3.6 interpolates between the two.
+// Beyond the paper (MetameshOptions::source_tolerance), faces too far from the source at t = 0 are refined
+// further, so that the pseudo-metamesh does not cut the source's tips or bridge its valleys.
 // Invariant: the result is closed, 2-manifold, genus 0, its spherical embedding S is valid
 // (validate_sphere_embedding), target_pos lies on the target surface (a subdivision of its faces), and it
 // does not depend on the thread count.
@@ -18,6 +20,11 @@ namespace mm {
 
 struct MetameshOptions {
   int32_t max_depth = 40;  // refinement levels at most (a level halves the edges of the split faces)
+  // Beyond the paper: after the separation, faces whose triangle at t = 0 is farther than source_tolerance *
+  // (source bbox diagonal) from the source surface (probed at the centroid and edge midpoints through
+  // eq. (6)) or from a source vertex they hold are split again, up to error_rounds levels. 0 disables it.
+  double source_tolerance = 0.0025;
+  int32_t error_rounds = 8;
   Exec exec;
 };
 
@@ -28,9 +35,14 @@ struct MetameshReport {
   int64_t walked_points = 0;
   int32_t depth = 0;                   // refinement levels performed
   int64_t faces_over = 0;              // faces still holding > 1 source vertex (0 unless max_depth hit)
+  int32_t error_rounds = 0;            // error-driven levels performed
+  int64_t error_splits = 0;            // faces split by them
+  int64_t faces_over_tolerance = 0;    // faces still over the tolerance after them
+  double max_face_error = 0.0;         // largest face error then, relative to the source bbox diagonal
   double seconds_locate = 0.0;         // source vertices in the target's sphere
   double seconds_refine = 0.0;
   double seconds_map = 0.0;            // metamesh vertices in the source's sphere, eq. (6)
+  double seconds_error = 0.0;          // face errors of the error-driven levels
   double seconds_total = 0.0;
 
   std::string to_json() const;  // one JSON object with the fields above

@@ -246,6 +246,24 @@ struct Refiner {
 
 }  // namespace
 
+RefineStats refine_faces(std::vector<Vec3>& S, std::vector<Vec3>& T, std::vector<Tri>& F,
+                         std::vector<int32_t>& twin, const std::vector<Vec3>& P, std::vector<int32_t>& loc,
+                         std::vector<int32_t> faces, const Exec& exec) {
+  if (T.size() != S.size() || twin.size() != 3 * F.size() || loc.size() != P.size())
+    throw Error("refine_faces: array sizes do not match");
+  Refiner r(S, T, F, twin, P, loc);
+  r.group();
+  r.red = std::move(faces);
+  while (!r.red.empty() && !r.plan())
+    r.red.erase(std::remove_if(r.red.begin(), r.red.end(), [&](int32_t f) { return r.stuck[f] != 0; }),
+                r.red.end());
+  if (!r.red.empty()) {
+    r.commit(exec);
+    r.st.levels = 1;
+  }
+  return r.st;
+}
+
 RefineStats refine_to_separate(std::vector<Vec3>& S, std::vector<Vec3>& T, std::vector<Tri>& F,
                                std::vector<int32_t>& twin, const std::vector<Vec3>& P,
                                std::vector<int32_t>& loc, int32_t max_depth, const Exec& exec) {

@@ -32,4 +32,11 @@ RefineStats refine_to_separate(std::vector<Vec3>& S, std::vector<Vec3>& T, std::
                                std::vector<int32_t>& twin, const std::vector<Vec3>& P,
                                std::vector<int32_t>& loc, int32_t max_depth, const Exec& exec);
 
+// One level of the same refinement over the given faces (split 1-to-4 whatever they hold, neighbours
+// retriangulated, points moved to their children, a split refused when a child would not be positive).
+// Used by the error-driven levels of build_metamesh. Same invariant and determinism as above.
+RefineStats refine_faces(std::vector<Vec3>& S, std::vector<Vec3>& T, std::vector<Tri>& F,
+                         std::vector<int32_t>& twin, const std::vector<Vec3>& P, std::vector<int32_t>& loc,
+                         std::vector<int32_t> faces, const Exec& exec);
+
 }  // namespace mm

@@ -229,8 +229,21 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     HausdorffOptions h;
     h.samples = opt.error_samples;
     const TriMesh end_mesh{end, start.F};
-    errors["source_hausdorff_relative"] = hausdorff_relative(src.in.mesh, start, h, exec);
-    errors["target_hausdorff_relative"] = hausdorff_relative(tgt.in.mesh, end_mesh, h, exec);
+    // Both sides, relative to the input's bbox diagonal: input -> morph mesh (a cut tip shows here) and
+    // morph mesh -> input (a face bridging a gap), with the point where each is worst.
+    auto sides = [&](const TriMesh& input, const TriMesh& mesh, const char* name) {
+      const HausdorffDistance d = hausdorff(input, mesh, h, exec);
+      const double diag = bbox_diagonal(input.V);
+      auto at = [](const Vec3& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); };
+      errors[std::string(name) + "_hausdorff_relative"] = d.max / diag;
+      errors[std::string(name) + "_sides"] = {{"input_to_morph", d.a_to_b.max / diag},
+                                              {"input_to_morph_worst_at", at(d.a_to_b.worst)},
+                                              {"morph_to_input", d.b_to_a.max / diag},
+                                              {"morph_to_input_worst_at", at(d.b_to_a.worst)},
+                                              {"mean", d.mean / diag}};
+    };
+    sides(src.in.mesh, start, "source");
+    sides(tgt.in.mesh, end_mesh, "target");
     t_error = t.seconds();
   }
 
