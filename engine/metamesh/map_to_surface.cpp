@@ -11,7 +11,7 @@
 namespace mm {
 
 std::vector<Vec3> map_to_surface(const std::vector<Vec3>& S_query, const SphereLocator& locator,
-                                 const TriMesh& mesh3d, const Exec& exec) {
+                                 const TriMesh& mesh3d, const Exec& exec, std::vector<int32_t>* faces) {
   if (locator.sphere().size() != mesh3d.V.size() || locator.faces() != mesh3d.F)
     throw Error("map_to_surface: the locator was not built over this mesh's faces");
   std::vector<Location> where;
@@ -29,6 +29,10 @@ std::vector<Vec3> map_to_surface(const std::vector<Vec3>& S_query, const SphereL
   else
     tbb::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 4096),
                       [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+  if (faces) {
+    faces->resize(where.size());
+    for (size_t i = 0; i < where.size(); ++i) (*faces)[i] = where[i].face;
+  }
   return out;
 }
 

@@ -22,16 +22,20 @@ namespace {
 // located in f to f's triangle (a cut tip), and the distance between the source surface and f's triangle
 // at 7 points of f (centroid, edge midpoints, inner points; a face bridging a valley): the distance from the surface point that
 // eq. (6) gives there to f's triangle (a point slid along the surface is no error).
-void face_errors(const Metamesh& M, const std::vector<Vec3>& V, const std::vector<int32_t>& loc,
-                 const SphereLocator& source_locator, const TriMesh& source3d, const std::vector<int32_t>& todo,
-                 const Exec& exec, std::vector<Vec3>& probes, std::vector<double>& probe_err, std::vector<double>& err) {
+void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const std::vector<Vec3>& V,
+                 const std::vector<int32_t>& loc, const SphereLocator& source_locator, const TriMesh& source3d,
+                 const std::vector<int32_t>& todo, const Exec& exec, std::vector<Vec3>& probes,
+                 std::vector<double>& probe_err, std::vector<double>& err) {
   constexpr int kProbes = 7;
-  probes.resize(kProbes * todo.size());  // per face: centroid, edge midpoints, the corners' inner points
+  constexpr size_t kBlock = 1 << 17;  // faces probed at once: bounds the probe buffers (memory)
+  probe_err.resize(M.F.size(), 0.0);
+  std::vector<int32_t> block;
+  std::vector<Vec3> surface;
   auto on_sphere = [&](size_t lo, size_t hi) {
     for (size_t j = lo; j < hi; ++j) {
-      const Tri& t = M.F[todo[j]];
+      const Tri& t = M.F[block[j]];
       const Vec3 &a = M.S[t[0]], &b = M.S[t[1]], &c = M.S[t[2]];
-      Vec3* q = &probes[kProbes * j];
+      Vec3* q = &probes[kProbes * j];  // centroid, edge midpoints, the corners' inner points
       q[0] = (a + b + c).normalized();
       q[1] = (a + b).normalized();
       q[2] = (b + c).normalized();
@@ -41,39 +45,44 @@ void face_errors(const Metamesh& M, const std::vector<Vec3>& V, const std::vecto
       q[6] = (a + b + 4.0 * c).normalized();
     }
   };
+  auto probe_side = [&](size_t lo, size_t hi) {
+    for (size_t j = lo; j < hi; ++j) {
+      const Tri& t = M.F[block[j]];
+      const Vec3 &a = M.source_pos[t[0]], &b = M.source_pos[t[1]], &c = M.source_pos[t[2]];
+      double e2 = 0.0;
+      for (int i = 0; i < kProbes; ++i) e2 = std::max(e2, point_triangle_distance2(surface[kProbes * j + i], a, b, c));
+      probe_err[block[j]] = e2;
+    }
+  };
+  auto run = [&](size_t n, auto&& body) {
+    if (exec.serial)
+      body(0, n);
+    else
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
+                        [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+  };
+  // A face whose corners lie on one source face lies in that face's plane: error 0, no probe needed.
+  for (size_t lo = 0; lo < todo.size();) {
+    block.clear();
+    for (; lo < todo.size() && block.size() < kBlock; ++lo) {
+      const Tri& t = M.F[todo[lo]];
+      if (src_face[t[0]] == src_face[t[1]] && src_face[t[1]] == src_face[t[2]])
+        probe_err[todo[lo]] = 0.0;
+      else
+        block.push_back(todo[lo]);
+    }
+    probes.resize(kProbes * block.size());
+    run(block.size(), on_sphere);
+    surface = map_to_surface(probes, source_locator, source3d, exec);
+    run(block.size(), probe_side);
+  }
   std::vector<double> d(loc.size());
-  auto vertex_side = [&](size_t lo, size_t hi) {
+  run(loc.size(), [&](size_t lo, size_t hi) {
     for (size_t p = lo; p < hi; ++p) {
       const Tri& t = M.F[loc[p]];
       d[p] = point_triangle_distance2(V[p], M.source_pos[t[0]], M.source_pos[t[1]], M.source_pos[t[2]]);
     }
-  };
-  std::vector<Vec3> surface;
-  auto probe_side = [&](size_t lo, size_t hi) {
-    for (size_t j = lo; j < hi; ++j) {
-      const Tri& t = M.F[todo[j]];
-      const Vec3 &a = M.source_pos[t[0]], &b = M.source_pos[t[1]], &c = M.source_pos[t[2]];
-      double e2 = 0.0;
-      for (int i = 0; i < kProbes; ++i) e2 = std::max(e2, point_triangle_distance2(surface[kProbes * j + i], a, b, c));
-      probe_err[todo[j]] = e2;
-    }
-  };
-  probe_err.resize(M.F.size(), 0.0);
-  if (exec.serial) {
-    on_sphere(0, todo.size());
-    vertex_side(0, loc.size());
-  } else {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 4096),
-                      [&](const tbb::blocked_range<size_t>& r) { on_sphere(r.begin(), r.end()); });
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, loc.size(), 4096),
-                      [&](const tbb::blocked_range<size_t>& r) { vertex_side(r.begin(), r.end()); });
-  }
-  surface = map_to_surface(probes, source_locator, source3d, exec);
-  if (exec.serial)
-    probe_side(0, todo.size());
-  else
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 4096),
-                      [&](const tbb::blocked_range<size_t>& r) { probe_side(r.begin(), r.end()); });
+  });
   err = probe_err;
   for (size_t p = 0; p < loc.size(); ++p) err[loc[p]] = std::max(err[loc[p]], d[p]);
   for (double& e : err) e = std::sqrt(e);
@@ -138,7 +147,8 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
   r.seconds_refine = t.seconds();
 
   t.reset();
-  M.source_pos = map_to_surface(M.S, source_locator, source3d, opt.exec);
+  std::vector<int32_t> src_face, fresh_face;  // per metamesh vertex: the source face it lies on
+  M.source_pos = map_to_surface(M.S, source_locator, source3d, opt.exec, &src_face);
   r.seconds_map = t.seconds();
 
   // Error-driven levels; after the first, only the faces a level changed or added are probed again.
@@ -150,7 +160,7 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
   for (size_t f = 0; f < todo.size(); ++f) todo[f] = static_cast<int32_t>(f);
   for (int32_t round = 0; opt.source_tolerance > 0.0; ++round) {
     t.reset();
-    face_errors(M, source3d.V, loc, source_locator, source3d, todo, opt.exec, probes, probe_err, err);
+    face_errors(M, src_face, source3d.V, loc, source_locator, source3d, todo, opt.exec, probes, probe_err, err);
     over.clear();
     double worst = 0.0;
     for (size_t f = 0; f < err.size(); ++f) {
@@ -177,8 +187,9 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
       if (f >= before.size() || M.F[f] != before[f]) todo.push_back(static_cast<int32_t>(f));
     t.reset();
     const std::vector<Vec3> fresh(M.S.begin() + static_cast<std::ptrdiff_t>(old_nv), M.S.end());
-    const std::vector<Vec3> mapped = map_to_surface(fresh, source_locator, source3d, opt.exec);
+    const std::vector<Vec3> mapped = map_to_surface(fresh, source_locator, source3d, opt.exec, &fresh_face);
     M.source_pos.insert(M.source_pos.end(), mapped.begin(), mapped.end());
+    src_face.insert(src_face.end(), fresh_face.begin(), fresh_face.end());
     r.seconds_map += t.seconds();
   }
 
