@@ -1,0 +1,72 @@
+// The whole morph (paper Fig. 1, sections 3.1-3.6, output folder included) on the three shared pairs and
+// their reverses, serial reference path vs parallel: wall time, with the report's per-stage seconds and
+// accuracy as counters. Skips without the shared models.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "engine/morph/morph.hpp"
+
+using namespace mm;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The pair file, reversed when asked (source and target swapped), written beside the benchmark's output.
+std::string pair_features(const std::string& pair, bool reverse, std::string& source, std::string& target) {
+  const fs::path dir = MM_SHARED_MODELS;
+  const fs::path file = dir / "pairs" / (pair + ".json");
+  if (!fs::exists(file)) return "";
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(file));
+  source = (dir / j["source"].get<std::string>()).string();
+  target = (dir / j["target"].get<std::string>()).string();
+  if (!reverse) return file.string();
+  std::swap(source, target);
+  for (auto& p : j["pairs"]) std::swap(p["source"], p["target"]);
+  const fs::path out = fs::temp_directory_path() / ("mm-bench-" + pair + "-reverse.json");
+  std::ofstream(out) << j.dump();
+  return out.string();
+}
+
+void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bool serial) {
+  std::string source, target;
+  const std::string features = pair_features(pair, reverse, source, target);
+  if (features.empty()) {
+    state.SkipWithError("no shared models");
+    return;
+  }
+  MorphOptions opt;
+  opt.features = features;
+  opt.exec.serial = serial;
+  const fs::path out = fs::temp_directory_path() / ("mm-bench-morph-" + pair);
+  nlohmann::json rep;
+  for (auto _ : state) {
+    rep = morph_files(source, target, opt, out);
+    fs::remove_all(out);
+  }
+  for (const char* s : {"read", "sphere", "warp", "metamesh", "error", "write"})
+    state.counters[std::string("t_") + s] = rep["seconds"].value(s, 0.0);
+  state.counters["metamesh_vertices"] = rep["morph"].value("vertices", 0.0);
+  state.counters["source_hausdorff"] = rep["approximation_error"].value("source_hausdorff_relative", 0.0);
+  state.counters["residual"] = rep["features"].value("max_residual", 0.0);
+}
+
+}  // namespace
+
+#define MM_PAIR(name, pair, reverse)                                                                 \
+  BENCHMARK_CAPTURE(BM_Morph, name##_serial, std::string(pair), reverse, true)                      \
+      ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();                                 \
+  BENCHMARK_CAPTURE(BM_Morph, name##_parallel, std::string(pair), reverse, false)                   \
+      ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime()
+
+MM_PAIR(armadillo_homer, "armadillo-homer", false);
+MM_PAIR(homer_armadillo, "armadillo-homer", true);
+MM_PAIR(cow_horse, "cow-horse", false);
+MM_PAIR(horse_cow, "cow-horse", true);
+MM_PAIR(spot_cow, "spot-cow", false);
+MM_PAIR(cow_spot, "spot-cow", true);
+
+BENCHMARK_MAIN();
