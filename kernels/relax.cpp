@@ -1,9 +1,6 @@
 // Sphere relaxation with exact validity (see relax.hpp for the invariant), serial and TBB paths.
 #include "kernels/relax.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 
@@ -153,25 +150,16 @@ bool relax_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t 
 }
 
 int64_t relax_sphere(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p, const Exec& exec) {
-  const int32_t ncolors = static_cast<int32_t>(g.class_offset.size()) - 1;
   std::vector<uint8_t> moved(g.verts.size(), 0);
   int64_t total = 0;
   for (int32_t sweep = 0; sweep < p.sweeps; ++sweep) {
-    for (int32_t c = 0; c < ncolors; ++c) {
-      // Rows of one class are pairwise non-adjacent: each move reads only its ring (other classes).
-      auto body = [&](int32_t lo, int32_t hi) {
-        for (int32_t o = lo; o < hi; ++o) {
-          const int32_t i = g.order[o];
-          moved[i] = relax_vertex(S, g.verts[i], &g.nbr[g.offset[i]], g.offset[i + 1] - g.offset[i], p);
-        }
-      };
-      const int32_t lo = g.class_offset[c], hi = g.class_offset[c + 1];
-      if (exec.serial)
-        body(lo, hi);
-      else
-        tbb::parallel_for(tbb::blocked_range<int32_t>(lo, hi, 256),
-                          [&](const tbb::blocked_range<int32_t>& r) { body(r.begin(), r.end()); });
-    }
+    // Rows of one class are pairwise non-adjacent: each move reads only its ring (other classes).
+    for_each_color_class(g, exec, [&](int32_t lo, int32_t hi) {
+      for (int32_t o = lo; o < hi; ++o) {
+        const int32_t i = g.order[o];
+        moved[i] = relax_vertex(S, g.verts[i], &g.nbr[g.offset[i]], g.offset[i + 1] - g.offset[i], p);
+      }
+    });
     for (uint8_t m : moved) total += m;
   }
   return total;

@@ -6,6 +6,9 @@
 // colouring: no two neighbours share a class), Jacobi within a class, so the serial reference and the
 // TBB path give bitwise the same result.
 #pragma once
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +24,21 @@ struct RelaxGraph {
   std::vector<int32_t> order;         // rows sorted by colour (stable)
   std::vector<int32_t> class_offset;  // colour c: order[class_offset[c] .. class_offset[c+1])
 };
+
+// Runs body(lo, hi) on the ranges of g.order of each colour class in turn: serially, or split over TBB
+// tasks within a class (rows of one class are pairwise non-adjacent, so moves that read only their ring
+// give the same result either way).
+template <class Body>
+void for_each_color_class(const RelaxGraph& g, const Exec& exec, Body&& body) {
+  for (size_t c = 0; c + 1 < g.class_offset.size(); ++c) {
+    const int32_t lo = g.class_offset[c], hi = g.class_offset[c + 1];
+    if (exec.serial)
+      body(lo, hi);
+    else
+      tbb::parallel_for(tbb::blocked_range<int32_t>(lo, hi, 256),
+                        [&](const tbb::blocked_range<int32_t>& r) { body(r.begin(), r.end()); });
+  }
+}
 
 // Colours the rows greedily in row order (smallest colour unused by already coloured neighbours).
 // `row_of` is scratch of size >= max vertex id + 1.

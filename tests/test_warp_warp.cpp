@@ -143,21 +143,35 @@ TEST(Warp, SliversAreRepairedByHoldingVertices) {
   expect_met(c, rep);
 }
 
+// Both the RBF steps and the vertex-by-vertex path (colour classes, parallel within a class) give the same
+// bits on the serial reference and the TBB path, and on a repeat.
 TEST(Warp, SerialEqualsParallelAndRepeats) {
-  std::vector<Case> runs;
-  std::vector<WarpReport> reps;
-  for (bool serial : {false, true, false}) {
-    Case c = make_case(4, 0.35, 0.5);
-    WarpOptions opt;
-    opt.exec.serial = serial;
-    reps.push_back(warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt));
-    runs.push_back(std::move(c));
-  }
-  for (size_t k = 1; k < runs.size(); ++k) {
-    EXPECT_EQ(std::memcmp(runs[0].Sa.data(), runs[k].Sa.data(), runs[0].Sa.size() * sizeof(Vec3)), 0) << k;
-    EXPECT_EQ(std::memcmp(runs[0].Sb.data(), runs[k].Sb.data(), runs[0].Sb.size() * sizeof(Vec3)), 0) << k;
-    EXPECT_EQ(reps[0].source.step_max_displacement, reps[k].source.step_max_displacement);
-    EXPECT_EQ(reps[0].max_residual, reps[k].max_residual);
+  for (bool by_vertex : {false, true}) {
+    SCOPED_TRACE(by_vertex ? "vertex by vertex" : "rbf steps");
+    std::vector<Case> runs;
+    std::vector<WarpReport> reps;
+    for (bool serial : {false, true, false}) {
+      Case c = by_vertex ? make_case(1, 0.35, 0.6) : make_case(4, 0.35, 0.5);
+      WarpOptions opt;
+      opt.exec.serial = serial;
+      if (by_vertex) {  // as in FoldOversTriggerSmallerSteps: folded steps go vertex by vertex
+        opt.steps = 1;
+        opt.radius = 0.35;
+        opt.max_held_fraction = 0.0;
+        opt.max_retries = 0;
+      }
+      reps.push_back(warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt));
+      runs.push_back(std::move(c));
+    }
+    if (by_vertex) EXPECT_GT(reps[0].source.vertex_steps + reps[0].target.vertex_steps, 0);
+    for (size_t k = 1; k < runs.size(); ++k) {
+      EXPECT_EQ(std::memcmp(runs[0].Sa.data(), runs[k].Sa.data(), runs[0].Sa.size() * sizeof(Vec3)), 0) << k;
+      EXPECT_EQ(std::memcmp(runs[0].Sb.data(), runs[k].Sb.data(), runs[0].Sb.size() * sizeof(Vec3)), 0) << k;
+      EXPECT_EQ(reps[0].source.step_max_displacement, reps[k].source.step_max_displacement);
+      EXPECT_EQ(reps[0].source.refused_moves + reps[0].target.refused_moves,
+                reps[k].source.refused_moves + reps[k].target.refused_moves);
+      EXPECT_EQ(reps[0].max_residual, reps[k].max_residual);
+    }
   }
 }
 

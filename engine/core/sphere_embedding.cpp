@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <cmath>
 #include <numbers>
@@ -56,6 +57,19 @@ SphereValidity validate_sphere_embedding(const std::vector<Vec3>& S, const std::
     if (!(std::abs(p.norm() - 1.0) <= 1e-12)) ++v.off_sphere;
   v.degree = sum / (4.0 * std::numbers::pi);
   return v;
+}
+
+bool all_faces_positive(const std::vector<Vec3>& S, const std::vector<Tri>& F, const Exec& exec) {
+  auto body = [&](size_t lo, size_t hi) {
+    for (size_t f = lo; f < hi; ++f)
+      if (orient_sphere(S[F[f][0]], S[F[f][1]], S[F[f][2]]) <= 0) return false;
+    return true;
+  };
+  if (exec.serial) return body(0, F.size());
+  return tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, F.size(), 4096), true,
+      [&](const tbb::blocked_range<size_t>& r, bool ok) { return ok && body(r.begin(), r.end()); },
+      [](bool a, bool b) { return a && b; });
 }
 
 }  // namespace mm

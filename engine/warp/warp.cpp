@@ -55,6 +55,8 @@ bool hold_folded(const std::vector<Vec3>& S, std::vector<Vec3>& next, const std:
 // Vertex-face rings and scratch of one mesh, built once per warp.
 struct MeshRings {
   VertexRings R;
+  RelaxGraph g;                    // the same rings with a colouring, for apply_by_vertex
+  std::vector<uint8_t> shortfall;  // apply_by_vertex scratch
   std::vector<uint8_t> is_ctrl;
   std::vector<int32_t> verts, mark;
 };
@@ -68,29 +70,40 @@ bool star_positive(const std::vector<Vec3>& S, const VertexRings& R, int32_t v, 
   return true;
 }
 
-// Applies the proposal `next` to S vertex by vertex, serially in vertex order, in `passes` passes: each
-// vertex tries its full move, then 1/2, 1/4, ... (`halvings` tries), and a move is kept only when its star stays
-// positive, so S stays valid after every move. Returns the number of vertices left short of `next`.
-int64_t apply_by_vertex(std::vector<Vec3>& S, const std::vector<Vec3>& next, const VertexRings& R, int passes,
-                        int halvings) {
-  const int32_t nv = static_cast<int32_t>(S.size());
-  int64_t short_of = 0;
-  for (int pass = 0; pass < passes; ++pass) {
-    short_of = 0;
-    for (int32_t v = 0; v < nv; ++v) {
+// Applies the proposal `next` to S vertex by vertex in `passes` passes: each vertex tries its full move,
+// then 1/2, 1/4, ... (`halvings` tries), and a move is kept only when its star stays positive, so S stays
+// valid after every move. Vertices go colour class by colour class (m.g: no two neighbours share a
+// class), in parallel within a class: each move reads only its ring, which no other move of the class
+// writes, so the serial reference and the TBB path give bitwise the same S. Returns the number of
+// vertices left short of `next`.
+int64_t apply_by_vertex(std::vector<Vec3>& S, const std::vector<Vec3>& next, MeshRings& m, int passes,
+                        int halvings, const Exec& exec) {
+  const RelaxGraph& g = m.g;
+  std::vector<uint8_t>& shortfall = m.shortfall;
+  shortfall.assign(S.size(), 0);
+  auto body = [&](int32_t lo, int32_t hi) {
+    for (int32_t o = lo; o < hi; ++o) {
+      const int32_t v = g.order[o];
+      shortfall[v] = 0;
       if (S[v] == next[v]) continue;
       bool reached = false;
       double f = 1.0;
       for (int k = 0; k < halvings; ++k, f *= 0.5) {
         const Vec3 x = k == 0 ? next[v] : snap_to_sphere(S[v] + f * (next[v] - S[v]));
-        if (star_positive(S, R, v, x)) {
+        if (star_positive(S, m.R, v, x)) {
           S[v] = x;
           reached = k == 0;
           break;
         }
       }
-      if (!reached) ++short_of;
+      shortfall[v] = !reached;
     }
+  };
+  int64_t short_of = 0;
+  for (int pass = 0; pass < passes; ++pass) {
+    for_each_color_class(g, exec, body);
+    short_of = 0;
+    for (uint8_t x : shortfall) short_of += x;
     if (short_of == 0) break;
   }
   return short_of;
@@ -177,16 +190,18 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
   rbf_fit(c, d, field, opt.degree);
   const double moved = rbf_displace(field, S, next, opt.exec);
   for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
-  SphereValidity v = validate_sphere_embedding(next, F, opt.exec);
+  // Per step only the signs (positions stay on the sphere by construction); the whole validity, the
+  // degree included, is checked once at the end of the warp.
+  bool ok = all_faces_positive(next, F, opt.exec);
   int64_t count = 0;
-  if (!v.ok() && hold_limit > 0 && hold_folded(S, next, F, m.is_ctrl, held, hold_limit, count)) {
-    v = validate_sphere_embedding(next, F, opt.exec);
-    if (v.ok()) {
+  if (!ok && hold_limit > 0 && hold_folded(S, next, F, m.is_ctrl, held, hold_limit, count)) {
+    ok = all_faces_positive(next, F, opt.exec);
+    if (ok) {
       ++rep.repaired_steps;
       rep.held_vertices += count;
     }
   }
-  if (v.ok()) {
+  if (ok) {
     S.swap(next);
   } else if (may_halve) {
     return false;
@@ -195,15 +210,13 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
     if (count > 0) rbf_displace(field, S, next, opt.exec);  // undo the holding: the full proposal again
     for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
     ++rep.vertex_steps;
-    rep.refused_moves += apply_by_vertex(S, next, m.R, 3, 20);
+    rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, opt.exec);
     std::vector<int32_t> stuck;
     for (size_t i = 0; i < n; ++i)
       if (S[ctrl[i]] != next[ctrl[i]]) stuck.push_back(ctrl[i]);
     if (!stuck.empty()) rep.relax_moves += relax_around(S, m, stuck, 6);
-    const SphereValidity after = validate_sphere_embedding(S, F, opt.exec);
-    if (!after.ok())  // cannot happen (every move kept its star positive); checked at the boundary
-      throw Error(std::string("warp: the ") + side + " embedding became invalid in a vertex-by-vertex step: " +
-                  after.summary());
+    if (!all_faces_positive(S, F, opt.exec))  // cannot happen (every move kept its star positive)
+      throw Error(std::string("warp: the ") + side + " embedding has a non-positive face after a vertex-by-vertex step");
   }
   ++rep.steps;
   rep.step_max_displacement.push_back(moved);
@@ -217,6 +230,14 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
   const int32_t nv = static_cast<int32_t>(S.size());
   MeshRings m;
   m.R = build_vertex_rings(build_halfedges(F, nv), nv);
+  m.g.verts.resize(nv);
+  for (int32_t v = 0; v < nv; ++v) m.g.verts[v] = v;
+  m.g.offset = m.R.offset;
+  m.g.nbr = m.R.nbr;
+  {
+    std::vector<int32_t> row_of(nv);
+    color_relax_graph(m.g, row_of);
+  }
   m.is_ctrl.assign(S.size(), 0);
   for (int32_t v : ctrl) m.is_ctrl[v] = 1;
   std::vector<Vec3> next(S.size()), c(n), d(n), aim(n);
