@@ -78,20 +78,23 @@ nlohmann::json totals_json(size_t pairs, int64_t ok, int64_t failed, int64_t int
           {"peak_memory_mb", peak_mb}};
 }
 
+// Input bytes of a pair (source + target files; 0 for a file that cannot be read, which fails later).
+uintmax_t pair_bytes(const BatchPair& p) {
+  uintmax_t bytes = 0;
+  for (const std::string* f : {&p.source, &p.target}) {
+    std::error_code ec;
+    const uintmax_t n = fs::file_size(*f, ec);
+    if (!ec) bytes += n;
+  }
+  return bytes;
+}
+
 // Default concurrency: pairs at once when they are small, one pair with every core when a pair is large
 // (memory, and a large pair's kernels already keep the cores busy). Decided on input file sizes.
 int32_t default_jobs(const std::vector<BatchPair>& pairs) {
   const int32_t hw = std::max(1, static_cast<int32_t>(std::thread::hardware_concurrency()));
   uintmax_t largest = 0;
-  for (const BatchPair& p : pairs) {
-    uintmax_t bytes = 0;
-    for (const std::string* f : {&p.source, &p.target}) {
-      std::error_code ec;
-      const uintmax_t n = fs::file_size(*f, ec);
-      if (!ec) bytes += n;
-    }
-    largest = std::max(largest, bytes);
-  }
+  for (const BatchPair& p : pairs) largest = std::max(largest, pair_bytes(p));
   constexpr uintmax_t kLargePair = 64u << 20;  // about 1M faces of OBJ text per pair
   return largest > kLargePair ? 1 : std::min<int32_t>(hw, std::max<size_t>(1, pairs.size()));
 }
@@ -184,7 +187,15 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
   fs::create_directories(out_dir);
   const int32_t jobs = opt.jobs > 0 ? opt.jobs : default_jobs(pairs);
   const int32_t hw = std::max(1, static_cast<int32_t>(std::thread::hardware_concurrency()));
-  const int32_t threads_per_job = std::max(1, hw / jobs);
+  // Largest pairs first (by input bytes; ties in manifest order), so that a long pair does not start last
+  // and run alone: the schedule changes only the order of work, never a pair's output.
+  std::vector<size_t> order(pairs.size());
+  std::vector<uintmax_t> bytes(pairs.size());
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    order[i] = i;
+    bytes[i] = pair_bytes(pairs[i]);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return bytes[a] > bytes[b]; });
 
   std::vector<nlohmann::json> results(pairs.size());
   std::mutex mu;  // guards the progress state and stderr
@@ -206,8 +217,11 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
 
   std::atomic<size_t> next{0};
   auto worker = [&](int32_t w) {
-    tbb::task_arena arena(opt.morph.exec.serial ? 1 : threads_per_job);
-    for (size_t i; (i = next++) < pairs.size();) {
+    // Every job's arena may use every core: TBB shares its workers among the jobs' arenas, and a pair
+    // left running alone gets them all (a fixed cores / jobs share left cores idle at the end).
+    tbb::task_arena arena(opt.morph.exec.serial ? 1 : hw);
+    for (size_t k; (k = next++) < pairs.size();) {
+      const size_t i = order[k];
       const BatchPair& p = pairs[i];
       const fs::path dir = out_dir / p.name;
       nlohmann::json res;
@@ -264,7 +278,7 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
       {"manifest", manifest},
       {"shard", std::to_string(opt.shard_k) + "/" + std::to_string(opt.shard_n)},
       {"jobs", jobs},
-      {"threads_per_job", threads_per_job},
+      {"threads", opt.morph.exec.serial ? 1 : hw},
       {"pairs", results},
       {"totals", totals_json(pairs.size(), ok, failed, interrupted, seconds, double(faces), peak_memory_mb())}};
   write_json_atomic(out_dir / "batch.json", summary);
