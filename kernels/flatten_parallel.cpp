@@ -18,6 +18,7 @@
 #include <cmath>
 #include <utility>
 
+#include "engine/core/parallel.hpp"
 #include "kernels/flatten.hpp"
 #include "kernels/predicates.hpp"
 
@@ -27,7 +28,7 @@ namespace {
 
 template <class Body>
 void for_range(size_t n, size_t grain, const Body& body) {
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
+  mm::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
                     [&](const tbb::blocked_range<size_t>& r) {
                       for (size_t i = r.begin(); i < r.end(); ++i) body(i);
                     });
@@ -146,7 +147,7 @@ FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, 
 FlattenStar flatten_star_test_parallel(const std::vector<Vec3>& T, const std::vector<Tri>& F) {
   const Vec3 o = Vec3::Zero();
   using Acc = std::pair<int64_t, int32_t>;  // (count, first face): an integer reduction, exact
-  const Acc acc = tbb::parallel_reduce(
+  const Acc acc = mm::parallel_reduce(
       tbb::blocked_range<size_t>(0, F.size(), 4096), Acc{0, -1},
       [&](const tbb::blocked_range<size_t>& r, Acc a) {
         for (size_t f = r.begin(); f < r.end(); ++f)

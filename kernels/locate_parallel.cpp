@@ -8,6 +8,7 @@
 #include <string>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 #include "kernels/locate.hpp"
 
 namespace mm {
@@ -24,7 +25,7 @@ void locate(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vec
   std::vector<uint32_t> order;
   coherent_order(queries, order);
   out.resize(queries.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, order.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
+  mm::parallel_for(tbb::blocked_range<size_t>(0, order.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
     loc.locate_block(queries.data(), order.data() + r.begin(), r.size(), out.data());
   });
 }

@@ -13,6 +13,7 @@
 
 #include "engine/check/closest_point.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 
 namespace mm {
 namespace {
@@ -79,7 +80,7 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
   } else {
     tbb::task_arena arena(exec.threads > 0 ? exec.threads : tbb::task_arena::automatic);
     arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<int64_t>(0, count, 256),
+      mm::parallel_for(tbb::blocked_range<int64_t>(0, count, 256),
                         [&](const tbb::blocked_range<int64_t>& r) { run(r.begin(), r.end()); });
     });
   }

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "engine/core/parallel.hpp"
 #include "kernels/predicates.hpp"
 
 namespace mm {
@@ -41,7 +42,7 @@ SphereValidity validate_sphere_embedding(const std::vector<Vec3>& S, const std::
   if (exec.serial)
     body(0, nf);
   else
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, nf, 4096),
+    mm::parallel_for(tbb::blocked_range<size_t>(0, nf, 4096),
                       [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
 
   SphereValidity v;
@@ -66,7 +67,7 @@ bool all_faces_positive(const std::vector<Vec3>& S, const std::vector<Tri>& F, c
     return true;
   };
   if (exec.serial) return body(0, F.size());
-  return tbb::parallel_reduce(
+  return mm::parallel_reduce(
       tbb::blocked_range<size_t>(0, F.size(), 4096), true,
       [&](const tbb::blocked_range<size_t>& r, bool ok) { return ok && body(r.begin(), r.end()); },
       [](bool a, bool b) { return a && b; });

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 
 namespace mm {
 
@@ -27,7 +28,7 @@ std::vector<Vec3> map_to_surface(const std::vector<Vec3>& S_query, const SphereL
   if (exec.serial)
     body(0, out.size());
   else
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 4096),
+    mm::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 4096),
                       [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
   if (faces) {
     faces->resize(where.size());

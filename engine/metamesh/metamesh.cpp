@@ -10,6 +10,7 @@
 
 #include "engine/check/closest_point.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 #include "engine/core/timer.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "engine/metamesh/refine.hpp"
@@ -58,7 +59,7 @@ void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const 
     if (exec.serial)
       body(0, n);
     else
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
+      mm::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
                         [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
   };
   // A face whose corners lie on one source face lies in that face's plane: error 0, no probe needed.

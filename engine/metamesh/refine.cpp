@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 #include "kernels/predicates.hpp"
 
 namespace mm {
@@ -235,7 +236,7 @@ struct Refiner {
     if (exec.serial)
       body(0, changed.size());
     else
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, changed.size(), 256),
+      mm::parallel_for(tbb::blocked_range<size_t>(0, changed.size(), 256),
                         [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
     st.walked_points += walked;
     st.red_splits += static_cast<int64_t>(red.size());

@@ -9,6 +9,7 @@
 #include "engine/check/hausdorff.hpp"
 #include "engine/check/prepare_input.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 #include "engine/core/timer.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
@@ -90,10 +91,10 @@ void write_frames(const std::filesystem::path& dir, const TriMesh& start, const 
     TriMesh buf{{}, start.F};
     for (int32_t i = 0; i < frames; ++i) one(i, buf);
   } else {
-    tbb::parallel_for(0, frames, [&](int32_t i) {
+    mm::parallel_for(tbb::blocked_range<int32_t>(0, frames, 1), [&](const tbb::blocked_range<int32_t>& r) {
       thread_local TriMesh buf;
       buf.F = start.F;
-      one(i, buf);
+      for (int32_t i = r.begin(); i < r.end(); ++i) one(i, buf);
     });
   }
 }
@@ -159,9 +160,16 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
       f(tgt);
     } else {
       tbb::task_group g;
-      g.run([&] { f(src); });
+      char fork = 0, join = 0;  // the task's fork and join, made visible to ThreadSanitizer
+      MM_TSAN_RELEASE(&fork);
+      g.run([&] {
+        MM_TSAN_ACQUIRE(&fork);
+        f(src);
+        MM_TSAN_RELEASE(&join);
+      });
       f(tgt);
       g.wait();
+      MM_TSAN_ACQUIRE(&join);
     }
   };
   both(load);

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 
 namespace mm {
 namespace {
@@ -235,7 +236,7 @@ Image render_image(const TriMesh& mesh, const Box& frame, const RenderOptions& o
   if (exec.serial) {
     for (int32_t y = 0; y < opt.height; ++y) r.row(y);
   } else {
-    tbb::parallel_for(tbb::blocked_range<int32_t>(0, opt.height), [&](const tbb::blocked_range<int32_t>& rows) {
+    mm::parallel_for(tbb::blocked_range<int32_t>(0, opt.height), [&](const tbb::blocked_range<int32_t>& rows) {
       for (int32_t y = rows.begin(); y < rows.end(); ++y) r.row(y);
     });
   }

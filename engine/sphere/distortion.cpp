@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/core/parallel.hpp"
 #include "engine/core/sphere_embedding.hpp"
 
 namespace mm {
@@ -42,7 +43,7 @@ SphereDistortion sphere_distortion(const std::vector<Vec3>& V, const std::vector
   if (exec.serial)
     body(0, nf);
   else
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, nf, 4096),
+    mm::parallel_for(tbb::blocked_range<size_t>(0, nf, 4096),
                       [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
 
   SphereDistortion d;

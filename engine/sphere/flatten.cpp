@@ -30,6 +30,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
+#include "engine/core/parallel.hpp"
 #include "engine/core/sphere_embedding.hpp"
 #include "engine/core/timer.hpp"
 #include "engine/sphere/flatten_conformal.hpp"
@@ -142,7 +143,7 @@ int64_t hidden_vertices(const std::vector<Vec3>& T, const std::vector<Tri>& F, E
   };
   const int64_t hidden =
       exec.serial ? count(0, T.size())
-                  : tbb::parallel_reduce(
+                  : mm::parallel_reduce(
                         tbb::blocked_range<size_t>(0, T.size(), 256), int64_t{0},
                         [&](const tbb::blocked_range<size_t>& r, int64_t h) { return h + count(r.begin(), r.end()); },
                         [](int64_t a, int64_t b) { return a + b; });
