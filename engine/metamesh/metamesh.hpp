@@ -23,7 +23,7 @@ struct MetameshOptions {
   // Beyond the paper: after the separation, faces whose triangle at t = 0 is farther than source_tolerance *
   // (source bbox diagonal) from the source surface (probed at the centroid and edge midpoints through
   // eq. (6)) or from a source vertex they hold are split again, up to error_rounds levels. 0 disables it.
-  double source_tolerance = 0.0025;
+  double source_tolerance = 0.002;
   int32_t error_rounds = 8;
   Exec exec;
 };
