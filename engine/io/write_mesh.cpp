@@ -20,40 +20,31 @@ namespace mm {
 
 namespace {
 
-void append_double(std::string& s, double d) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), d);
-  s.append(buf, r.ptr);
-}
-void append_int(std::string& s, int64_t i) {
-  char buf[24];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), i);
-  s.append(buf, r.ptr);
-}
-
-std::string obj_text(const TriMesh& m) {
-  std::string s;
-  s.reserve(m.V.size() * 64 + m.F.size() * 24 + 64);
-  s += "# metamorph\n";
+// OBJ text straight into s, sized for the longest possible lines (a shortest round-trip double takes at
+// most 24 characters, a 1-based int32 index at most 10), then trimmed.
+void obj_text(const TriMesh& m, std::string& s) {
+  static constexpr char kHead[] = "# metamorph\n";
+  s.resize(sizeof kHead + m.V.size() * (2 + 3 * 25) + m.F.size() * (2 + 3 * 11));
+  char* p = s.data();
+  p = std::copy(kHead, kHead + sizeof kHead - 1, p);
+  char* const end = s.data() + s.size();
   for (const Vec3& v : m.V) {
-    s += "v ";
-    append_double(s, v[0]);
-    s += ' ';
-    append_double(s, v[1]);
-    s += ' ';
-    append_double(s, v[2]);
-    s += '\n';
+    *p++ = 'v';
+    for (int k = 0; k < 3; ++k) {
+      *p++ = ' ';
+      p = std::to_chars(p, end, v[k]).ptr;
+    }
+    *p++ = '\n';
   }
   for (const Tri& f : m.F) {
-    s += "f ";
-    append_int(s, int64_t{f[0]} + 1);
-    s += ' ';
-    append_int(s, int64_t{f[1]} + 1);
-    s += ' ';
-    append_int(s, int64_t{f[2]} + 1);
-    s += '\n';
+    *p++ = 'f';
+    for (int k = 0; k < 3; ++k) {
+      *p++ = ' ';
+      p = std::to_chars(p, end, int64_t{f[k]} + 1).ptr;
+    }
+    *p++ = '\n';
   }
-  return s;
+  s.resize(static_cast<size_t>(p - s.data()));
 }
 
 template <class T>
@@ -68,11 +59,10 @@ void put_le(char*& p, T v) {
   p += sizeof(T);
 }
 
-std::string ply_bytes(const TriMesh& m) {
-  std::string s = "ply\nformat binary_little_endian 1.0\ncomment metamorph\nelement vertex " +
-                  std::to_string(m.V.size()) +
-                  "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
-                  std::to_string(m.F.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+void ply_bytes(const TriMesh& m, std::string& s) {
+  s = "ply\nformat binary_little_endian 1.0\ncomment metamorph\nelement vertex " + std::to_string(m.V.size()) +
+      "\nproperty double x\nproperty double y\nproperty double z\nelement face " + std::to_string(m.F.size()) +
+      "\nproperty list uchar int vertex_indices\nend_header\n";
   const size_t head = s.size();
   s.resize(head + m.V.size() * 24 + m.F.size() * 13);
   char* p = s.data() + head;
@@ -87,7 +77,6 @@ std::string ply_bytes(const TriMesh& m) {
     put_le(p, f[1]);
     put_le(p, f[2]);
   }
-  return s;
 }
 
 void write_atomically(const std::string& path, const std::string& bytes) {
@@ -123,8 +112,17 @@ void write_mesh(const std::string& path, const TriMesh& mesh) {
   std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
   for (char& c : ext)
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  if (ext == "obj") return write_atomically(path, obj_text(mesh));
-  if (ext == "ply") return write_atomically(path, ply_bytes(mesh));
+  // One text buffer per thread, reused from file to file: a morph writes dozens of frames, and fresh
+  // pages cost far more than formatting (first touch runs at about 0.3 GiB/s here).
+  thread_local std::string bytes;
+  if (ext == "obj") {
+    obj_text(mesh, bytes);
+    return write_atomically(path, bytes);
+  }
+  if (ext == "ply") {
+    ply_bytes(mesh, bytes);
+    return write_atomically(path, bytes);
+  }
   throw Error(path + ": cannot write meshes with extension '" + ext + "' (expected .obj or .ply)");
 }
 
