@@ -229,11 +229,13 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   const TriMesh& start = c.start;
   const std::vector<Vec3>& end = c.end;
 
+  // The approximation errors (a report figure) and the files are independent: the parallel path computes
+  // the errors in a task while this thread writes (the writing is bound by the file system).
   nlohmann::json errors = nlohmann::json::object();
-  double t_error = 0.0;
-  if (opt.error_samples > 0) {
-    stage("error");
-    t.reset();
+  double t_error = 0.0, t_write = 0.0;
+  auto measure = [&] {
+    if (opt.error_samples <= 0) return;
+    Timer te;
     HausdorffOptions h;
     h.samples = opt.error_samples;
     const TriMesh end_mesh{end, start.F};
@@ -252,21 +254,45 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     };
     sides(src.in.mesh, start, "source");
     sides(tgt.in.mesh, end_mesh, "target");
-    t_error = t.seconds();
-  }
-
-  stage("write");
-  t.reset();
+    t_error = te.seconds();
+  };
   StagingDir out(out_dir);
-  write_mesh((out.path() / "meta_source.obj").string(), start);
-  write_mesh((out.path() / "meta_target.obj").string(), TriMesh{end, start.F});
-  write_mesh((out.path() / "sphere_source.obj").string(), sphere_in_file_order(src));
-  write_mesh((out.path() / "sphere_target.obj").string(), sphere_in_file_order(tgt));
-  const PosePath pose = pose_path(c);
-  if (opt.frames > 0)
-    write_frames(out.path() / "frames", start, end, opt.frames,
-                 opt.interpolation == Interpolation::Pose ? &pose : nullptr, exec);
-  const double t_write = t.seconds();
+  auto write = [&] {
+    Timer tw;
+    write_mesh((out.path() / "meta_source.obj").string(), start);
+    write_mesh((out.path() / "meta_target.obj").string(), TriMesh{end, start.F});
+    write_mesh((out.path() / "sphere_source.obj").string(), sphere_in_file_order(src));
+    write_mesh((out.path() / "sphere_target.obj").string(), sphere_in_file_order(tgt));
+    const PosePath pose = pose_path(c);
+    if (opt.frames > 0)
+      write_frames(out.path() / "frames", start, end, opt.frames,
+                   opt.interpolation == Interpolation::Pose ? &pose : nullptr, exec);
+    t_write = tw.seconds();
+  };
+  if (opt.error_samples > 0) stage("error");
+  if (exec.serial) {
+    measure();
+    stage("write");
+    write();
+  } else {
+    stage("write");
+    tbb::task_group g;
+    char fork = 0, join = 0;  // made visible to ThreadSanitizer, as in compute_morph
+    MM_TSAN_RELEASE(&fork);
+    g.run([&] {
+      MM_TSAN_ACQUIRE(&fork);
+      measure();
+      MM_TSAN_RELEASE(&join);
+    });
+    try {
+      write();
+    } catch (...) {
+      g.wait();
+      throw;
+    }
+    g.wait();
+    MM_TSAN_ACQUIRE(&join);
+  }
 
   nlohmann::json report = {
       {"source", side_json(src)},
