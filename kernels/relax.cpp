@@ -2,7 +2,6 @@
 #include "kernels/relax.hpp"
 
 #include <algorithm>
-#include <cmath>
 
 #include "kernels/predicates.hpp"
 

@@ -1,8 +1,8 @@
 // Sphere relaxation (supports paper 3.3.3: counters the geometric shrinking of long split sequences and
-// lowers distortion). Each vertex moves toward the projected centroid of its one-ring (full step, else
-// 1/2, else 1/4) and a move is kept only when every incident face stays strictly positive under the
-// exact orient_sphere, which keeps a valid embedding valid (same argument as the vertex split, see
-// kernels/split.cpp). Vertices are processed colour class by colour class (deterministic greedy
+// lowers distortion). Each vertex moves toward its target (RelaxTarget: the area-share position or the
+// ring centroid; full step, then halved up to max_halvings times) and a move is kept only when every
+// incident face stays strictly positive under the exact orient_sphere, which keeps a valid embedding
+// valid (same argument as the vertex split, see kernels/split.cpp), and no face becomes a sliver. Vertices are processed colour class by colour class (deterministic greedy
 // colouring: no two neighbours share a class), Jacobi within a class, so the serial reference and the
 // TBB path give bitwise the same result.
 #pragma once
