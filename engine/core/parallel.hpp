@@ -3,12 +3,14 @@
 // in a worker (or written in a worker and read after the loop) is reported as a race. These wrappers
 // add the two happens-before edges a TBB loop guarantees (everything before the call -> every body;
 // every body -> everything after the call) as TSan annotations, compiled only into -fsanitize=thread
-// builds; they are plain tbb::parallel_for / tbb::parallel_reduce otherwise. Races between the bodies
-// of one loop stay visible. (TBB's own task objects are covered by tests/tsan.supp.)
+// builds; parallel_for is plain tbb::parallel_for otherwise, and parallel_reduce a fixed-chunk reduction
+// over it. Races between the bodies of one loop stay visible. (TBB's own task objects: tests/tsan.supp.)
 #pragma once
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
+
+#include <cstddef>
+#include <vector>
 
 #if defined(__SANITIZE_THREAD__)
 #include <sanitizer/tsan_interface.h>
@@ -34,24 +36,25 @@ void parallel_for(const Range& range, const Body& body) {
   MM_TSAN_ACQUIRE(&join);
 }
 
-// tbb::parallel_reduce(range, identity, body, reduce), body(const Range&, Value) -> Value.
+// A reduction over `range` (a tbb::blocked_range): the range is cut into fixed chunks of its grain size,
+// body(chunk, identity) runs on each in parallel (mm::parallel_for), and the partial values are reduced
+// in chunk order on the calling thread. So the result does not depend on the thread count or the
+// schedule (floating-point sums included), and every hand-over between threads is one TSan can see.
 template <class Range, class Value, class Body, class Reduce>
 Value parallel_reduce(const Range& range, const Value& identity, const Body& body, const Reduce& reduce) {
-  char fork = 0, join = 0;
-  MM_TSAN_RELEASE(&fork);
-  Value v = tbb::parallel_reduce(
-      range, identity,
-      [&](const Range& r, Value acc) {
-        MM_TSAN_ACQUIRE(&fork);
-        Value out = body(r, acc);
-        MM_TSAN_RELEASE(&join);
-        return out;
-      },
-      [&](Value a, Value b) {
-        MM_TSAN_ACQUIRE(&join);
-        return reduce(a, b);
-      });
-  MM_TSAN_ACQUIRE(&join);
+  const auto lo = range.begin(), hi = range.end();
+  const size_t grain = range.grainsize(), n = static_cast<size_t>(hi - lo);
+  const size_t chunks = (n + grain - 1) / grain;
+  std::vector<Value> part(chunks, identity);
+  mm::parallel_for(tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t c = r.begin(); c < r.end(); ++c) {
+      const auto a = lo + static_cast<decltype(hi - lo)>(c * grain);
+      const auto b = c + 1 == chunks ? hi : a + static_cast<decltype(hi - lo)>(grain);
+      part[c] = body(Range(a, b, grain), identity);
+    }
+  });
+  Value v = identity;
+  for (const Value& p : part) v = reduce(v, p);
   return v;
 }
 
