@@ -10,6 +10,7 @@
 #include <string>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 
 namespace mm {
 namespace {
@@ -64,6 +65,7 @@ float round_up(double x) {
 }
 
 void triangle_bounds(const RTCBoundsFunctionArguments* args) {
+  MM_TSAN_ACQUIRE(args->geometryUserPtr);  // Embree's build threads: the hand-over is inside Embree
   const ClosestPointBvh& m = *static_cast<const ClosestPointBvh*>(args->geometryUserPtr);
   const Tri& t = m.F()[args->primID];
   const Vec3 &a = m.V()[t[0]], &b = m.V()[t[1]], &c = m.V()[t[2]];
@@ -124,6 +126,7 @@ ClosestPointBvh::ClosestPointBvh(const std::vector<Vec3>& V, const std::vector<T
   rtcCommitGeometry(geom);
   rtcAttachGeometry(scene, geom);
   rtcReleaseGeometry(geom);
+  MM_TSAN_RELEASE(this);  // see triangle_bounds
   rtcCommitScene(scene);
   const RTCError err = rtcGetDeviceError(device);
   if (err != RTC_ERROR_NONE) {

@@ -45,16 +45,19 @@ Value parallel_reduce(const Range& range, const Value& identity, const Body& bod
   const auto lo = range.begin(), hi = range.end();
   const size_t grain = range.grainsize(), n = static_cast<size_t>(hi - lo);
   const size_t chunks = (n + grain - 1) / grain;
-  std::vector<Value> part(chunks, identity);
+  struct Slot {
+    Value v;  // a struct, so that Value = bool does not become std::vector<bool> (shared bytes: a race)
+  };
+  std::vector<Slot> part(chunks, Slot{identity});
   mm::parallel_for(tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t c = r.begin(); c < r.end(); ++c) {
       const auto a = lo + static_cast<decltype(hi - lo)>(c * grain);
       const auto b = c + 1 == chunks ? hi : a + static_cast<decltype(hi - lo)>(grain);
-      part[c] = body(Range(a, b, grain), identity);
+      part[c].v = body(Range(a, b, grain), identity);
     }
   });
   Value v = identity;
-  for (const Value& p : part) v = reduce(v, p);
+  for (const Slot& p : part) v = reduce(v, p.v);
   return v;
 }
 
