@@ -9,7 +9,8 @@ namespace mm::cli {
 namespace {
 
 struct MorphArgs {
-  std::string source, target, features, out, topology = "metamesh", interpolation = "pose";
+  std::string source, target, features, out, topology = "metamesh", interpolation = "pose",
+                                              frame_precision = "single";
   int32_t frames = 30;
   MorphOptions opt;
 };
@@ -17,6 +18,9 @@ struct MorphArgs {
 void add_morph_options(CLI::App& sub, MorphArgs& a) {
   sub.add_option("--features", a.features, "feature pairs (JSON: {\"pairs\": [{\"source\": i, \"target\": j}]})");
   sub.add_option("--frames", a.frames, "frames to write, t = 0 and t = 1 included")->capture_default_str();
+  sub.add_option("--frame-precision", a.frame_precision,
+                 "single: frame positions rounded to float (half the bytes); double: every bit")
+      ->capture_default_str();
   sub.add_option("--topology", a.topology, "metamesh | source | target")->capture_default_str();
   sub.add_option("--interpolation", a.interpolation,
                  "pose: shapes in a common frame, pose interpolated; linear: eq. (7) in input coordinates")
@@ -43,6 +47,7 @@ int run(MorphArgs& a) {
   a.opt.frames = a.frames;
   a.opt.topology = parse_topology(a.topology);
   a.opt.interpolation = parse_interpolation(a.interpolation);
+  a.opt.frame_precision = parse_precision(a.frame_precision);
   const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.out, [](const std::string& stage) {
     std::cerr << "metamorph: " << stage << "\n";
   });

@@ -71,7 +71,9 @@ void locate_serial(const SphereLocator& loc, const std::vector<Vec3>& queries, s
 
 // A processing order of the queries that visits nearby directions together (radix sort by a 30-bit
 // Morton code of the cube-map point q / max|q_k|), so the Embree BVH and the mesh arrays stay in cache;
-// both paths of locate() run in this order. It changes only the speed, never a result.
-void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& order);
+// both paths of locate() run in this order. It changes only the speed, never a result. The sort is
+// stable, so the order is unique: exec.serial runs it in one loop, the parallel path in fixed chunks
+// (kernels/locate_order.cpp), with the same result.
+void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& order, const Exec& exec = {});
 
 }  // namespace mm

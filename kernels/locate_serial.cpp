@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <utility>
 
 #include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
@@ -216,42 +215,9 @@ Location SphereLocator::confirm(const Vec3& q, int32_t hit) const {
   return loc;
 }
 
-void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& order) {
-  constexpr int kBits = 10;  // per axis: a 30-bit Morton code, sorted by three 10-bit counting passes
-  const size_t n = queries.size();
-  std::vector<uint32_t> key(n), key2(n), order2(n), count(1u << kBits);
-  order.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const Vec3& q = queries[i];
-    const Vec3 c = q / q.cwiseAbs().maxCoeff();  // on the cube [-1, 1]^3
-    uint32_t code = 0;
-    for (int k = 0; k < 3; ++k) {
-      const auto cell =
-          static_cast<uint32_t>(std::clamp((c[k] + 1.0) * 0.5 * (1 << kBits), 0.0, (1 << kBits) - 1.0));
-      for (int bit = 0; bit < kBits; ++bit) code |= ((cell >> bit) & 1u) << (3 * bit + k);
-    }
-    key[i] = code;
-    order[i] = static_cast<uint32_t>(i);
-  }
-  for (int pass = 0; pass < 3; ++pass) {  // LSD radix sort, stable
-    const int shift = pass * kBits;
-    std::fill(count.begin(), count.end(), 0u);
-    for (size_t i = 0; i < n; ++i) ++count[(key[i] >> shift) & ((1u << kBits) - 1)];
-    uint32_t sum = 0;
-    for (uint32_t& c : count) sum += std::exchange(c, sum);
-    for (size_t i = 0; i < n; ++i) {
-      const uint32_t slot = count[(key[i] >> shift) & ((1u << kBits) - 1)]++;
-      key2[slot] = key[i];
-      order2[slot] = order[i];
-    }
-    key.swap(key2);
-    order.swap(order2);
-  }
-}
-
 void locate_serial(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vector<Location>& out) {
-  std::vector<uint32_t> order;
-  coherent_order(queries, order);
+  thread_local std::vector<uint32_t> order;  // reused across calls: fresh pages cost more than the sort
+  coherent_order(queries, order, Exec{true, 0});
   out.resize(queries.size());
   loc.locate_block(queries.data(), order.data(), order.size(), out.data());
 }

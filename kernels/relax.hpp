@@ -36,7 +36,7 @@ void for_each_color_class(const RelaxGraph& g, const Exec& exec, Body&& body) {
     if (exec.serial)
       body(lo, hi);
     else
-      mm::parallel_for(tbb::blocked_range<int32_t>(lo, hi, 256),
+      mm::parallel_for(tbb::blocked_range<int32_t>(lo, hi, 64),
                         [&](const tbb::blocked_range<int32_t>& r) { body(r.begin(), r.end()); });
   }
 }

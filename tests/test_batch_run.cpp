@@ -68,7 +68,7 @@ TEST(Manifest, Errors) {
 
 TEST(Manifest, ShardsPartitionIt) {
   std::vector<BatchPair> all(17);
-  for (size_t i = 0; i < all.size(); ++i) all[i].name = "p" + std::to_string(i);
+  for (size_t i = 0; i < all.size(); ++i) all[i].name = std::to_string(i) + "p";  // ("p" + s: GCC 12 -Wrestrict false positive)
   for (int n = 1; n <= 5; ++n) {
     std::multiset<std::string> seen;
     for (int k = 1; k <= n; ++k)

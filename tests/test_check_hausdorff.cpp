@@ -99,6 +99,22 @@ TEST(Hausdorff, DistanceToItselfIsZero) {
   EXPECT_EQ(hausdorff_one_sided(m, m, opt).max, h.a_to_b.max);
 }
 
+TEST(Hausdorff, VerticesLeftOutOnEitherSide) {
+  const TriMesh A = bumpy_sphere(3, 1.0, Vec3::Zero(), 0.1, 3);
+  TriMesh B = bumpy_sphere(2, 1.0, Vec3::Zero(), 0.1, 5);
+  B.V[7] *= 1.5;  // a spike on B: its tip is a vertex of B, where b_to_a peaks
+  HausdorffOptions opt;
+  opt.samples = 5000;
+  const HausdorffDistance all = hausdorff(A, B, opt);
+  opt.b_vertices = false;
+  const HausdorffDistance some = hausdorff(A, B, opt);
+  EXPECT_EQ(some.a_to_b.points, opt.samples + A.num_vertices());
+  EXPECT_EQ(some.b_to_a.points, opt.samples);
+  EXPECT_EQ(some.a_to_b.max, all.a_to_b.max);
+  EXPECT_LT(some.b_to_a.max, all.b_to_a.max);  // the tip is only approached by area samples
+  EXPECT_EQ(all.b_to_a.worst, B.V[7]);
+}
+
 TEST(Hausdorff, CubeMovedAlongANormalIsTheShift) {
   // Points on the face x = -1 of A are at distance delta from B (up to the rounding of the sample
   // positions); no point is farther.

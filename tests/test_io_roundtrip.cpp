@@ -84,6 +84,28 @@ TEST(WriteMesh, ObjAndPlyRoundTripBitwise) {
   EXPECT_EQ(dir.files(), (std::vector<std::string>{"m.PLY", "m.obj", "m.ply"}));
 }
 
+TEST(WriteMesh, SinglePrecisionReadsBackAsTheFloats) {
+  TempDir dir;
+  TriMesh m = awkward_mesh(2000, 3000, 7);
+  for (Vec3& v : m.V)  // within float range (beyond it the float is inf, which also reads back as such)
+    for (int k = 0; k < 3; ++k)
+      if (std::isfinite(v[k]) && std::abs(v[k]) > 1e30) v[k] = std::ldexp(v[k], -900);
+  auto to_float = [](TriMesh x) {
+    for (Vec3& v : x.V)
+      for (int k = 0; k < 3; ++k) v[k] = static_cast<double>(static_cast<float>(v[k]));
+    return x;
+  };
+  for (const char* ext : {"obj", "ply"}) {
+    const std::string path = (dir.path / (std::string("s.") + ext)).string();
+    write_mesh(path, m, Precision::Single);
+    // The text is the float's shortest form: a reader that parses into float gets the float; ours
+    // parses into double, so rounding what it reads to float gives the float again.
+    expect_bitwise(to_float(m), to_float(read_mesh(path)));
+    write_mesh(path + ".d." + ext, m, Precision::Double);
+    EXPECT_LT(fs::file_size(path), fs::file_size(path + ".d." + ext)) << ext;
+  }
+}
+
 TEST(WriteMesh, NanStaysNan) {
   TempDir dir;
   TriMesh m;

@@ -2,6 +2,8 @@
 // the lowest-index tie rule at vertices and edges, barycentrics, serial == parallel bitwise, and errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "engine/core/error.hpp"
@@ -112,6 +114,21 @@ TEST(Locate, SerialEqualsParallelBitwise) {
   EXPECT_TRUE(bitwise_equal(a, b));
 }
 
+TEST(Locate, CoherentOrderIsTheSamePermutationOnBothPaths) {
+  std::vector<Vec3> Q = fixtures::random_directions(300000, 4);  // several radix chunks of 65536
+  for (int i = 0; i < 1000; ++i) Q.push_back(Q[i] * 3.0);      // equal keys: ties kept in index order
+  std::vector<uint32_t> a, b;
+  coherent_order(Q, a, Exec{true, 0});
+  coherent_order(Q, b, Exec{false, 0});
+  ASSERT_EQ(a, b);
+  std::vector<char> seen(Q.size(), 0);
+  for (uint32_t i : a) seen[i]++;
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(Q.size()));  // a permutation
+  for (size_t j = 0; j < 1000; ++j)  // Q[i] and Q[i + 300000] have one key: i comes first
+    EXPECT_LT(std::find(a.begin(), a.end(), j) - a.begin(),
+              std::find(a.begin(), a.end(), j + 300000) - a.begin());
+}
+
 TEST(Locate, RejectsBadInputs) {
   TriMesh m = fixtures::sphere_mesh(0, 2);
   std::vector<Tri> flipped = m.F;
@@ -130,4 +147,14 @@ TEST(Locate, RejectsBadInputs) {
   const SphereLocator loc(m.V, m.F);
   std::vector<Location> out;
   EXPECT_THROW(locate(loc, {Vec3(0, 0, 0)}, out), Error);
+  std::vector<Vec3> Q = fixtures::random_directions(200000, 5);
+  Q[150000] = Vec3(0, std::nan(""), 1);  // past the first parallel chunk; both paths name it
+  for (bool serial : {true, false}) {
+    try {
+      locate(loc, Q, out, Exec{serial, 0});
+      FAIL() << "NaN query accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("query 150000"), std::string::npos) << e.what();
+    }
+  }
 }

@@ -53,8 +53,13 @@ TEST(Morph, WritesAWholeMorph) {
   const TriMesh f0 = read_mesh((out / "frames/frame_0000.obj").string());
   const TriMesh f4 = read_mesh((out / "frames/frame_0004.obj").string());
   EXPECT_EQ(m0.F, m1.F);
-  EXPECT_EQ(f0.V, m0.V);
-  EXPECT_EQ(f4.V, m1.V);
+  // Frames hold float-rounded positions (Precision::Single, the default); meta_*.obj every bit.
+  ASSERT_EQ(f0.V.size(), m0.V.size());
+  for (size_t i = 0; i < f0.V.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(static_cast<float>(f0.V[i][k]), static_cast<float>(m0.V[i][k])) << i;
+      ASSERT_EQ(static_cast<float>(f4.V[i][k]), static_cast<float>(m1.V[i][k])) << i;
+    }
   HausdorffOptions h;
   h.samples = 20000;
   EXPECT_LT(hausdorff_relative(tgt, m1, h), 1e-6);  // t = 1 is the target surface

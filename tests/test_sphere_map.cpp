@@ -115,7 +115,9 @@ TEST(SphereMapShared, EveryModel) {
       SCOPED_TRACE(name);
       expect_valid(m, res);
       // The area-target relaxation: limbs keep their share (uniform targets gave 2.6-4.4 here).
-      if (!tet) EXPECT_LT(res.report.distortion.area_log_mean, 0.5);
+      if (!tet) {
+        EXPECT_LT(res.report.distortion.area_log_mean, 0.5);
+      }
       std::cout << name << " " << res.report.to_json().dump() << "\n";
     }
   }

@@ -4,11 +4,11 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/check/closest_point.hpp"
@@ -70,7 +70,7 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
   pts.samples = total > 0 ? opt.samples : 0;
 
   const ClosestPointBvh bvh(B.V, B.F);
-  const int64_t count = pts.samples + A.num_vertices();
+  const int64_t count = pts.samples + (opt.a_vertices ? A.num_vertices() : 0);
   std::vector<double> dist(count);
   auto run = [&](int64_t lo, int64_t hi) {
     for (int64_t i = lo; i < hi; ++i) dist[i] = std::sqrt(bvh.closest(pts(i)).distance2);
@@ -78,11 +78,10 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
   if (exec.serial) {
     run(0, count);
   } else {
-    tbb::task_arena arena(exec.threads > 0 ? exec.threads : tbb::task_arena::automatic);
-    arena.execute([&] {
-      mm::parallel_for(tbb::blocked_range<int64_t>(0, count, 256),
-                        [&](const tbb::blocked_range<int64_t>& r) { run(r.begin(), r.end()); });
-    });
+    // In the caller's arena (the thread count is the process's, see cli/main.cpp): a private arena
+    // would keep the threads of the caller's other tasks out of this loop.
+    mm::parallel_for(tbb::blocked_range<int64_t>(0, count, 256),
+                     [&](const tbb::blocked_range<int64_t>& r) { run(r.begin(), r.end()); });
   }
 
   OneSidedDistance out;
@@ -104,7 +103,9 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
 HausdorffDistance hausdorff(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt, const Exec& exec) {
   HausdorffDistance h;
   h.a_to_b = hausdorff_one_sided(A, B, opt, exec);
-  h.b_to_a = hausdorff_one_sided(B, A, opt, exec);
+  HausdorffOptions swapped = opt;
+  std::swap(swapped.a_vertices, swapped.b_vertices);
+  h.b_to_a = hausdorff_one_sided(B, A, swapped, exec);
   h.max = std::max(h.a_to_b.max, h.b_to_a.max);
   const int64_t n = h.a_to_b.points + h.b_to_a.points;
   if (n > 0)

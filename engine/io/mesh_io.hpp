@@ -16,8 +16,13 @@ TriMesh read_mesh(const std::string& path);
 // Parses a file already in memory; `name` is used in error messages, `ext` chooses the format.
 TriMesh parse_mesh(std::string_view data, const std::string& name, const std::string& ext);
 
+// Positions as written: Double keeps every bit (reading back gives the same doubles); Single writes
+// each coordinate rounded to float (in OBJ the shortest text that a float parser reads back as that
+// float, in PLY `property float`) — what viewers and DCC tools hold anyway, at about half the bytes.
+enum class Precision { Double, Single };
+
 // Writes by extension (.obj or .ply). Writes to a temporary file and renames it, so a failed write leaves
 // nothing behind. Throws mm::Error on failure.
-void write_mesh(const std::string& path, const TriMesh& mesh);
+void write_mesh(const std::string& path, const TriMesh& mesh, Precision precision = Precision::Double);
 
 }  // namespace mm

@@ -1,7 +1,9 @@
-// Mesh writers: OBJ ("v" with the shortest round-trip representation of each double, "f" 1-based) and
-// binary little-endian PLY (double x, y, z; uchar/int face lists).
+// Mesh writers: OBJ ("v" with the shortest round-trip representation of each double, or of each
+// coordinate rounded to float; "f" 1-based) and binary little-endian PLY (double or float x, y, z;
+// uchar/int face lists).
 // Invariant: the output appears under its name complete or not at all (written to PATH.tmp-XXXXXX, then
-// renamed); reading the output back gives bitwise the same positions and the same faces.
+// renamed); reading the output back gives bitwise the same positions (Precision::Double), or positions
+// that round to the same floats (Precision::Single; PLY gives the floats themselves), and the same faces.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -22,7 +24,7 @@ namespace {
 
 // OBJ text straight into s, sized for the longest possible lines (a shortest round-trip double takes at
 // most 24 characters, a 1-based int32 index at most 10), then trimmed.
-void obj_text(const TriMesh& m, std::string& s) {
+void obj_text(const TriMesh& m, Precision precision, std::string& s) {
   static constexpr char kHead[] = "# metamorph\n";
   s.resize(sizeof kHead + m.V.size() * (2 + 3 * 25) + m.F.size() * (2 + 3 * 11));
   char* p = s.data();
@@ -32,7 +34,8 @@ void obj_text(const TriMesh& m, std::string& s) {
     *p++ = 'v';
     for (int k = 0; k < 3; ++k) {
       *p++ = ' ';
-      p = std::to_chars(p, end, v[k]).ptr;
+      p = precision == Precision::Double ? std::to_chars(p, end, v[k]).ptr
+                                         : std::to_chars(p, end, static_cast<float>(v[k])).ptr;
     }
     *p++ = '\n';
   }
@@ -59,18 +62,22 @@ void put_le(char*& p, T v) {
   p += sizeof(T);
 }
 
-void ply_bytes(const TriMesh& m, std::string& s) {
+void ply_bytes(const TriMesh& m, Precision precision, std::string& s) {
+  const bool dbl = precision == Precision::Double;
+  const std::string type = dbl ? "double" : "float";
   s = "ply\nformat binary_little_endian 1.0\ncomment metamorph\nelement vertex " + std::to_string(m.V.size()) +
-      "\nproperty double x\nproperty double y\nproperty double z\nelement face " + std::to_string(m.F.size()) +
-      "\nproperty list uchar int vertex_indices\nend_header\n";
+      "\nproperty " + type + " x\nproperty " + type + " y\nproperty " + type + " z\nelement face " +
+      std::to_string(m.F.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   const size_t head = s.size();
-  s.resize(head + m.V.size() * 24 + m.F.size() * 13);
+  s.resize(head + m.V.size() * (dbl ? 24 : 12) + m.F.size() * 13);
   char* p = s.data() + head;
-  for (const Vec3& v : m.V) {
-    put_le(p, v[0]);
-    put_le(p, v[1]);
-    put_le(p, v[2]);
-  }
+  for (const Vec3& v : m.V)
+    for (int k = 0; k < 3; ++k) {
+      if (dbl)
+        put_le(p, v[k]);
+      else
+        put_le(p, static_cast<float>(v[k]));
+    }
   for (const Tri& f : m.F) {
     *p++ = 3;
     put_le(p, f[0]);
@@ -107,7 +114,7 @@ void write_atomically(const std::string& path, const std::string& bytes) {
 
 }  // namespace
 
-void write_mesh(const std::string& path, const TriMesh& mesh) {
+void write_mesh(const std::string& path, const TriMesh& mesh, Precision precision) {
   const size_t dot = path.find_last_of('.');
   std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
   for (char& c : ext)
@@ -116,11 +123,11 @@ void write_mesh(const std::string& path, const TriMesh& mesh) {
   // pages cost far more than formatting (first touch runs at about 0.3 GiB/s here).
   thread_local std::string bytes;
   if (ext == "obj") {
-    obj_text(mesh, bytes);
+    obj_text(mesh, precision, bytes);
     return write_atomically(path, bytes);
   }
   if (ext == "ply") {
-    ply_bytes(mesh, bytes);
+    ply_bytes(mesh, precision, bytes);
     return write_atomically(path, bytes);
   }
   throw Error(path + ": cannot write meshes with extension '" + ext + "' (expected .obj or .ply)");

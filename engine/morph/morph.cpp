@@ -75,7 +75,7 @@ PosePath pose_path(const MorphComputation& c) {
 }
 
 void write_frames(const std::filesystem::path& dir, const TriMesh& start, const std::vector<Vec3>& end,
-                  int32_t frames, const PosePath* pose, const Exec& exec) {
+                  int32_t frames, const PosePath* pose, Precision precision, const Exec& exec) {
   std::filesystem::create_directories(dir);
   auto one = [&](int32_t i, TriMesh& buf) {
     const double t = frames == 1 ? 0.0 : double(i) / double(frames - 1);
@@ -85,7 +85,7 @@ void write_frames(const std::filesystem::path& dir, const TriMesh& start, const 
       interpolate(start.V, end, t, buf.V);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.obj", i);
-    write_mesh((dir / name).string(), buf);
+    write_mesh((dir / name).string(), buf, precision);
   };
   if (exec.serial) {
     TriMesh buf{{}, start.F};
@@ -115,6 +115,12 @@ Topology parse_topology(const std::string& s) {
   if (s == "source") return Topology::Source;
   if (s == "target") return Topology::Target;
   throw InputError("unknown topology '" + s + "' (metamesh, source or target)");
+}
+
+Precision parse_precision(const std::string& s) {
+  if (s == "single") return Precision::Single;
+  if (s == "double") return Precision::Double;
+  throw InputError("unknown precision '" + s + "' (single or double)");
 }
 
 Interpolation parse_interpolation(const std::string& s) {
@@ -238,6 +244,10 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     Timer te;
     HausdorffOptions h;
     h.samples = opt.error_samples;
+    // The morph mesh's vertices lie on the input surface by construction (eq. (6) at t = 0, the target's
+    // vertices and edge midpoints at t = 1; mapped vertices for the other topologies): only its area
+    // samples can find a gap, so its vertices are not measured.
+    h.b_vertices = false;
     const TriMesh end_mesh{end, start.F};
     // Both sides, relative to the input's bbox diagonal: input -> morph mesh (a cut tip shows here) and
     // morph mesh -> input (a face bridging a gap), with the point where each is worst.
@@ -266,7 +276,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     const PosePath pose = pose_path(c);
     if (opt.frames > 0)
       write_frames(out.path() / "frames", start, end, opt.frames,
-                   opt.interpolation == Interpolation::Pose ? &pose : nullptr, exec);
+                   opt.interpolation == Interpolation::Pose ? &pose : nullptr, opt.frame_precision, exec);
     t_write = tw.seconds();
   };
   if (opt.error_samples > 0) stage("error");
@@ -302,6 +312,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"frames", opt.frames},
         {"topology", to_string(opt.topology)},
         {"interpolation", to_string(opt.interpolation)},
+        {"frame_precision", opt.frame_precision == Precision::Single ? "single" : "double"},
         {"serial", exec.serial},
         {"threads", exec.threads}}},
       {"features", {{"pairs", c.pairs.size()}, {"warnings", c.feature_warnings}, {"max_residual", c.residual}}},

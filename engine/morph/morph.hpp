@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engine/core/exec.hpp"
+#include "engine/io/mesh_io.hpp"
 #include "engine/check/prepare_input.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "engine/metamesh/metamesh.hpp"
@@ -30,6 +31,9 @@ enum class Interpolation { Pose, Linear };
 struct MorphOptions {
   std::string features;       // feature-pair JSON file; empty: none (PCA frames align the spheres)
   int32_t frames = 30;        // frames written, t = 0 and t = 1 included (0: none)
+  // Frame positions: rounded to float by default (what players and DCC tools hold; half the bytes of
+  // the double text). meta_*.obj and sphere_*.obj are always written in full double precision.
+  Precision frame_precision = Precision::Single;
   Topology topology = Topology::Metamesh;
   Interpolation interpolation = Interpolation::Pose;
   SphereOptions sphere;
@@ -78,6 +82,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
                            const std::filesystem::path& out_dir, const ProgressFn& progress = {});
 
 Topology parse_topology(const std::string& s);
+Precision parse_precision(const std::string& s);  // "single" or "double"
 const char* to_string(Topology t);
 Interpolation parse_interpolation(const std::string& s);
 const char* to_string(Interpolation i);
