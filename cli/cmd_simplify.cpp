@@ -1,4 +1,5 @@
-// metamorph simplify FILE -o OUT [--vertices N | --error T] [--window W]: Paper 3.1 + 3.2 on one mesh.
+// metamorph simplify FILE -o OUT [--vertices N | --error T] [--window W] [--length-weight w]: Paper 3.1 +
+// 3.2 on one mesh.
 // Reads and validates the input (closed, 2-manifold, genus 0), PCA-normalizes it, simplifies it by QEM
 // edge collapses (to N vertices, or until the T_err rule fires; both given: whichever comes first; neither:
 // the paper's T_err = 0.0025, window 100), maps the result back to input coordinates and writes it.
@@ -20,6 +21,7 @@ struct SimplifyArgs {
   int32_t vertices = 0;
   double error = -1;
   int32_t window = 100;
+  double length_weight = 0.0;
   Exec exec;
 };
 
@@ -33,6 +35,7 @@ void run(const SimplifyArgs& a) {
   SimplifyOptions opt;
   opt.target_vertices = a.vertices;
   opt.window = a.window;
+  opt.length_weight = a.length_weight;
   opt.use_error_rule = a.error >= 0 || a.vertices == 0;
   if (a.error >= 0) opt.max_error = a.error;
   const SimplifyResult s = simplify(m, opt);
@@ -61,6 +64,10 @@ const Register reg(20, [](CLI::App& app, int* status) {
   n->excludes(t);
   sub->add_option("--window", args->window, "collapses between the compared versions M' and M''")
       ->check(CLI::Range(1, 1 << 30));
+  sub->add_option("--length-weight", args->length_weight,
+                  "edge length term added to the QEM cost (x mean face area; 0: plain Garland-Heckbert)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   add_exec_options(*sub, args->exec);
   sub->callback([args, status] {
     const ThreadScope scope(args->exec);

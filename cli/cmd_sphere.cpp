@@ -62,6 +62,10 @@ Register reg(30, [](CLI::App& app, int* status) {
   sub->add_option("--coarse", a->opt.max_coarse, "largest coarse mesh handed to the flattening")
       ->check(CLI::Range(4, 1 << 30))
       ->capture_default_str();
+  sub->add_option("--length-weight", a->opt.simplify.length_weight,
+                  "QEM length term of the simplification (x mean face area; 0: plain QEM)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   sub->add_flag("--no-relax", a->no_relax, "no relaxation (splits only)");
   sub->add_option("--relax-target", a->opt.relax_target, "relaxation target: area (3D area shares) or uniform (ring centroid)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, RelaxTarget>{{"area", RelaxTarget::Area}, {"uniform", RelaxTarget::Uniform}}))

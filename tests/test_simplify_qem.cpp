@@ -3,7 +3,10 @@
 // simplify_further down to a tetrahedron, and compact.
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include "engine/core/error.hpp"
+#include "engine/gen/shapes.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/simplify/simplify.hpp"
 #include "tests/simplify_util.hpp"
@@ -172,4 +175,25 @@ TEST(Simplify, TopologyCheckerCatchesDefects) {
   EXPECT_EQ(test::topology(V, F).euler, 2);
   F.pop_back();
   EXPECT_FALSE(test::topology(V, F).closed_manifold);
+}
+
+// Regression (1M-face plate and hand: vertex splits found no room on the sphere): plain QEM collapses a
+// flat side for free into a fan of needles; the length term decimates it evenly.
+TEST(Simplify, LengthTermKeepsFlatSidesFromNeedleFans) {
+  TriMesh m = make_shape("plate", 12);
+  apply_pose(pca_pose(m.V, m.F), m.V);
+  auto needles = [&](double w) {
+    SimplifyOptions opt;
+    opt.target_vertices = 300;
+    opt.use_error_rule = false;
+    opt.length_weight = w;
+    const SimplifyResult s = simplify(m, opt);
+    expect_valid(s, 300);
+    int64_t n = 0;  // faces with quality (4 sqrt 3 area / sum of squared edges) below 0.1
+    for (const Tri& f : s.F) n += test::topology(s.V, {f}).min_quality < 0.1;
+    return n;
+  };
+  const int64_t plain = needles(0.0), even = needles(0.01);
+  std::cout << "plate: needle faces, plain QEM " << plain << ", length term " << even << "\n";
+  EXPECT_LT(2 * even, plain);
 }

@@ -212,7 +212,8 @@ std::vector<int32_t> spatial_order(const std::vector<Vec3>& V, const std::vector
 // corner); the record and the result are written in the input's numbering.
 class Collapser {
  public:
-  Collapser(SimplifyResult& s, const std::vector<Tri>& F) : s_(s), rec0_(s.record.size()) {
+  Collapser(SimplifyResult& s, const std::vector<Tri>& F, double length_weight)
+      : s_(s), rec0_(s.record.size()) {
     const int32_t n_in = static_cast<int32_t>(s.V.size());
     {
       std::vector<uint8_t> used(n_in, 0);
@@ -245,6 +246,9 @@ class Collapser {
         Q_[t[i]].add(q);
       }
     }
+    double area = 0.0;
+    for (const Tri& t : F_) area += 0.5 * (P_[t[1]] - P_[t[0]]).cross(P_[t[2]] - P_[t[0]]).norm();
+    length_ = length_weight * area / static_cast<double>(std::max<size_t>(F_.size(), 1));
     fdead_.assign(F_.size(), 0);
     slot_.assign(twin_.size(), Slot{});
     mark_.assign(nv, 0);
@@ -349,10 +353,23 @@ class Collapser {
 
   static uint64_t key(uint32_t c, int32_t h) { return (static_cast<uint64_t>(c) << 32) | static_cast<uint32_t>(h); }
 
-  uint32_t cost_of(int32_t h) const {
-    const int32_t a = from(h), b = to(h);
+  // The edge's quadric: the endpoints' plane quadrics, plus length_ (|x - a|^2 + |x - b|^2) when the
+  // length term is on (memoryless: current positions).
+  Quadric edge_quadric(int32_t a, int32_t b) const {
     Quadric q = Q_[a];
     q.add(Q_[b]);
+    if (length_ > 0.0) {
+      const Vec3 &pa = P_[a], &pb = P_[b];
+      q.a[0] += 2 * length_, q.a[3] += 2 * length_, q.a[5] += 2 * length_;
+      for (int i = 0; i < 3; ++i) q.b[i] -= length_ * (pa[i] + pb[i]);
+      q.c += length_ * (pa.squaredNorm() + pb.squaredNorm());
+    }
+    return q;
+  }
+
+  uint32_t cost_of(int32_t h) const {
+    const int32_t a = from(h), b = to(h);
+    const Quadric q = edge_quadric(a, b);
     Vec3 x;
     return cost_bits(place(q, P_[a], P_[b], x));
   }
@@ -420,8 +437,7 @@ class Collapser {
   bool try_collapse(int32_t h, bool geometric) {
     if (!link_ok(h)) return false;
     int32_t r = from(h), k = to(h);
-    Quadric q = Q_[r];
-    q.add(Q_[k]);
+    const Quadric q = edge_quadric(r, k);
     Vec3 p;
     place(q, P_[r], P_[k], p);
     if (p == P_[r]) {  // keep the vertex that does not move
@@ -530,11 +546,12 @@ class Collapser {
   std::vector<uint32_t> mark_;
   uint32_t tick_ = 0;
   int32_t alive_count_ = 0;
+  double length_ = 0.0;  // SimplifyOptions::length_weight times the mean face area
   std::vector<uint64_t> heap_, parked_;
 };
 
 void run(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& opt, bool fallback) {
-  Collapser c(s, F);
+  Collapser c(s, F, opt.length_weight);
   s.stop = c.run(opt, fallback);
   if (s.stop != StopReason::ErrorThreshold) c.finish();
   s.vertices = 0;

@@ -32,6 +32,10 @@ struct SimplifyOptions {
   int32_t window = 100;         // collapses between the two compared versions M' and M''
   bool use_error_rule = true;   // apply the T_err stopping rule
   int32_t min_vertices = 4;     // never below this (a tetrahedron)
+  // Beyond Garland-Heckbert: w * (mean face area) * (|x - a|^2 + |x - b|^2) added to the cost of edge
+  // (a, b) collapsing to x. 0 is plain QEM; > 0 makes flat regions (zero quadric cost) decimate evenly,
+  // short edges first, instead of into fans of needles.
+  double length_weight = 0.0;
 };
 
 enum class StopReason { TargetReached, ErrorThreshold, NoValidCollapse };
