@@ -85,6 +85,13 @@ TEST(ClosestPoint, BvhEqualsBruteForceBitwise) {
       const ClosestHit got = bvh.closest(p), want = brute_force(m, p);
       ASSERT_EQ(got.distance2, want.distance2) << "query " << i;
       ASSERT_EQ(got.face, want.face) << "query " << i;
+      // A bound prunes the search only: exact, loose, or too small (then searched again), same hit.
+      const double d = std::sqrt(want.distance2);
+      for (double bound : {d, 2 * d + 1e-12, 0.5 * d, 0.0}) {
+        const ClosestHit b = bvh.closest(p, bound);
+        ASSERT_EQ(b.distance2, want.distance2) << "query " << i << " bound " << bound;
+        ASSERT_EQ(b.face, want.face) << "query " << i << " bound " << bound;
+      }
     }
   }
 }
@@ -106,7 +113,7 @@ TEST(Hausdorff, VerticesLeftOutOnEitherSide) {
   HausdorffOptions opt;
   opt.samples = 5000;
   const HausdorffDistance all = hausdorff(A, B, opt);
-  opt.b_vertices = false;
+  opt.b_on_a = true;  // not true of this B: only what the flag changes is tested
   const HausdorffDistance some = hausdorff(A, B, opt);
   EXPECT_EQ(some.a_to_b.points, opt.samples + A.num_vertices());
   EXPECT_EQ(some.b_to_a.points, opt.samples);

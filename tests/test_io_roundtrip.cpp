@@ -84,6 +84,24 @@ TEST(WriteMesh, ObjAndPlyRoundTripBitwise) {
   EXPECT_EQ(dir.files(), (std::vector<std::string>{"m.PLY", "m.obj", "m.ply"}));
 }
 
+// Files of 1 MiB and more are written with O_DIRECT (whole blocks) and a buffered tail; where the file
+// system refuses O_DIRECT (tmpfs: /dev/shm), buffered. Both must give the same bytes back.
+TEST(WriteMesh, LargeFilesRoundTripBitwise) {
+  TempDir dir;
+  const TriMesh m = awkward_mesh(40000, 60000, 11);
+  std::vector<fs::path> places{dir.path};
+  if (fs::is_directory("/dev/shm")) places.push_back(fs::path("/dev/shm"));
+  for (const fs::path& place : places)
+    for (const char* name : {"big.obj", "big.ply"}) {
+      const fs::path path = place / (std::to_string(::getpid()) + name);
+      write_mesh(path.string(), m);
+      EXPECT_GT(fs::file_size(path), size_t{1} << 20);
+      EXPECT_NE(fs::file_size(path) % 4096, 0u);  // a tail after the whole blocks
+      expect_bitwise(m, read_mesh(path.string()));
+      fs::remove(path);
+    }
+}
+
 TEST(WriteMesh, SinglePrecisionReadsBackAsTheFloats) {
   TempDir dir;
   TriMesh m = awkward_mesh(2000, 3000, 7);

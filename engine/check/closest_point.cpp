@@ -79,6 +79,8 @@ struct Query {
   const ClosestPointBvh* mesh;
   Vec3 p;
   double rounding;  // |p - float(p)|
+  double bound2;    // faces farther than this (squared) are ignored: nodes culled by the first radius
+                    // are not visited again, so a hit beyond it need not be the closest
   ClosestHit hit;
 };
 
@@ -92,6 +94,7 @@ bool visit_triangle(RTCPointQueryFunctionArguments* args) {
   Vec3 x;
   const double d2 = point_triangle_distance2(q.p, V[t[0]], V[t[1]], V[t[2]], &x);
   const int32_t f = static_cast<int32_t>(args->primID);
+  if (d2 > q.bound2) return false;
   // Ties go to the lower face index, so the hit does not depend on the traversal order.
   if (q.hit.face < 0 || d2 < q.hit.distance2 || (d2 == q.hit.distance2 && f < q.hit.face)) {
     const bool shrink = q.hit.face < 0 || d2 < q.hit.distance2;
@@ -141,19 +144,21 @@ ClosestPointBvh::~ClosestPointBvh() {
   rtcReleaseDevice(static_cast<RTCDevice>(device_));
 }
 
-ClosestHit ClosestPointBvh::closest(const Vec3& p) const {
-  Query q{this, p, 0.0, {}};
+ClosestHit ClosestPointBvh::closest(const Vec3& p, double bound) const {
+  const double pad = bound * (1.0 + 1e-12);
+  Query q{this, p, 0.0, std::isfinite(bound) ? pad * pad : std::numeric_limits<double>::infinity(), {}};
   RTCPointQuery pq;
   pq.x = static_cast<float>(p[0]);
   pq.y = static_cast<float>(p[1]);
   pq.z = static_cast<float>(p[2]);
   pq.time = 0.0f;
-  pq.radius = std::numeric_limits<float>::infinity();
   const double dx = p[0] - pq.x, dy = p[1] - pq.y, dz = p[2] - pq.z;
   q.rounding = std::sqrt(dx * dx + dy * dy + dz * dz);
+  pq.radius = std::isfinite(bound) ? safe_radius(bound, q.rounding) : std::numeric_limits<float>::infinity();
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(static_cast<RTCScene>(scene_), &pq, &ctx, visit_triangle, &q);
+  if (q.hit.face < 0 && std::isfinite(bound) && !F_->empty()) return closest(p);  // the bound was too small
   return q.hit;
 }
 

@@ -6,6 +6,7 @@
 // so no triangle that could be closer is ever culled.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "engine/core/mesh.hpp"
@@ -30,8 +31,10 @@ class ClosestPointBvh {
   ClosestPointBvh(const ClosestPointBvh&) = delete;
   ClosestPointBvh& operator=(const ClosestPointBvh&) = delete;
 
-  // Closest point of the mesh to p; face -1 for a mesh without faces.
-  ClosestHit closest(const Vec3& p) const;
+  // Closest point of the mesh to p; face -1 for a mesh without faces. `bound`: a distance expected not
+  // to be exceeded (e.g. to a point known to lie on the mesh); it only prunes the search, and the result
+  // is the same whatever it is (a bound below the true distance costs a second, unbounded search).
+  ClosestHit closest(const Vec3& p, double bound = std::numeric_limits<double>::infinity()) const;
   const std::vector<Vec3>& V() const { return *V_; }
   const std::vector<Tri>& F() const { return *F_; }
 

@@ -1,5 +1,7 @@
 // Sampled Hausdorff distance (see hausdorff.hpp): serial reference loop and TBB loop over the same
-// per-point computation, then a serial reduction in point order.
+// per-point computation, then a serial reduction in point order. Each closest-point query starts from
+// an upper bound (a point known to be on B: the sample's face corners when A's vertices lie on B, else
+// B's nearest vertex by a nanoflann KD-tree); the bound prunes the search, never changes the result.
 #include "engine/check/hausdorff.hpp"
 
 #include <tbb/blocked_range.h>
@@ -7,11 +9,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "engine/check/closest_point.hpp"
+#include "engine/check/vertex_kdtree.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
 
@@ -41,7 +46,9 @@ struct PointsOn {
   int64_t samples;
   uint64_t seed;
 
-  Vec3 operator()(int64_t i) const {
+  // Point i; *face receives its face (-1 for a vertex).
+  Vec3 operator()(int64_t i, int32_t* face = nullptr) const {
+    if (face) *face = -1;
     if (i >= samples) return A.V[i - samples];
     const uint64_t key = seed * 0x9e3779b97f4a7c15ULL + 3 * static_cast<uint64_t>(i);
     const double target = unit(key) * cdf.back();
@@ -49,6 +56,7 @@ struct PointsOn {
                                       cdf.size() - 1);
     const double r = std::sqrt(unit(key + 1)), s = unit(key + 2);
     const Tri& t = A.F[f];
+    if (face) *face = static_cast<int32_t>(f);
     return (1 - r) * A.V[t[0]] + (r * (1 - s)) * A.V[t[1]] + (r * s) * A.V[t[2]];
   }
 };
@@ -70,10 +78,26 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
   pts.samples = total > 0 ? opt.samples : 0;
 
   const ClosestPointBvh bvh(B.V, B.F);
-  const int64_t count = pts.samples + (opt.a_vertices ? A.num_vertices() : 0);
+  // Otherwise a sample's bound is its distance to the nearest vertex of B (a point on B): without one,
+  // a query into a mesh of long overlapping slivers (a metamesh at t = 0) visits thousands of boxes.
+  std::unique_ptr<VertexKdTree> tree;
+  if (!opt.a_on_b && !B.V.empty()) tree = std::make_unique<VertexKdTree>(B.V);
+  const int64_t count = pts.samples + (opt.a_on_b ? 0 : A.num_vertices());
   std::vector<double> dist(count);
   auto run = [&](int64_t lo, int64_t hi) {
-    for (int64_t i = lo; i < hi; ++i) dist[i] = std::sqrt(bvh.closest(pts(i)).distance2);
+    for (int64_t i = lo; i < hi; ++i) {
+      int32_t f;
+      const Vec3 p = pts(i, &f);
+      double bound = std::numeric_limits<double>::infinity();
+      if (opt.a_on_b && f >= 0)
+        for (int32_t v : A.F[f]) bound = std::min(bound, (p - A.V[v]).norm());
+      if (tree) {
+        double d2 = 0.0;
+        tree->nearest(p, &d2);
+        bound = std::sqrt(d2);
+      }
+      dist[i] = std::sqrt(bvh.closest(p, bound).distance2);
+    }
   };
   if (exec.serial) {
     run(0, count);
@@ -104,7 +128,7 @@ HausdorffDistance hausdorff(const TriMesh& A, const TriMesh& B, const HausdorffO
   HausdorffDistance h;
   h.a_to_b = hausdorff_one_sided(A, B, opt, exec);
   HausdorffOptions swapped = opt;
-  std::swap(swapped.a_vertices, swapped.b_vertices);
+  std::swap(swapped.a_on_b, swapped.b_on_a);
   h.b_to_a = hausdorff_one_sided(B, A, swapped, exec);
   h.max = std::max(h.a_to_b.max, h.b_to_a.max);
   const int64_t n = h.a_to_b.points + h.b_to_a.points;

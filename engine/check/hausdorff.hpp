@@ -16,9 +16,10 @@ namespace mm {
 struct HausdorffOptions {
   int64_t samples = 100000;  // area-uniform samples on each sampled side, in addition to its vertices
   uint64_t seed = 1;
-  // Whether the vertices of A (B) join the points measured on A (B). Leave them out where they lie on
-  // the other surface by construction (a metamesh's vertices, paper eq. (6)): half the queries, same max.
-  bool a_vertices = true, b_vertices = true;
+  // A's (B's) vertices lie on the other mesh's surface by construction (a metamesh's vertices, paper
+  // eq. (6)): they are not measured (their distance is 0), and each area sample's query starts from the
+  // bound its face's corners give (the same result, faster).
+  bool a_on_b = false, b_on_a = false;
 };
 
 struct OneSidedDistance {
@@ -34,7 +35,7 @@ struct HausdorffDistance {
   double mean = 0.0;  // mean over the points of both sides together
 };
 
-// Points on A (samples, and the vertices when opt.a_vertices), distances to the surface of B. Throws mm::Error when B has no faces
+// Points on A (samples, and the vertices unless opt.a_on_b), distances to the surface of B. Throws mm::Error when B has no faces
 // or a face index of A or B is out of range.
 OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt = {},
                                      const Exec& exec = {});

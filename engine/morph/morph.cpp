@@ -246,13 +246,18 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     h.samples = opt.error_samples;
     // The morph mesh's vertices lie on the input surface by construction (eq. (6) at t = 0, the target's
     // vertices and edge midpoints at t = 1; mapped vertices for the other topologies): only its area
-    // samples can find a gap, so its vertices are not measured.
-    h.b_vertices = false;
+    // samples can find a gap.
+    h.b_on_a = true;
     const TriMesh end_mesh{end, start.F};
     // Both sides, relative to the input's bbox diagonal: input -> morph mesh (a cut tip shows here) and
     // morph mesh -> input (a face bridging a gap), with the point where each is worst.
-    auto sides = [&](const TriMesh& input, const TriMesh& mesh, const char* name) {
-      const HausdorffDistance d = hausdorff(input, mesh, h, exec);
+    // The end that is the input's own surface by construction (t = 1 of the metamesh; the input itself for
+    // the source and target topologies) is checked with a tenth of the samples; the approximated end
+    // gets them all.
+    auto sides = [&](const TriMesh& input, const TriMesh& mesh, const char* name, bool exact) {
+      HausdorffOptions ho = h;
+      if (exact) ho.samples = std::max<int64_t>(1, h.samples / 10);
+      const HausdorffDistance d = hausdorff(input, mesh, ho, exec);
       const double diag = bbox_diagonal(input.V);
       auto at = [](const Vec3& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); };
       errors[std::string(name) + "_hausdorff_relative"] = d.max / diag;
@@ -260,10 +265,11 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
                                               {"input_to_morph_worst_at", at(d.a_to_b.worst)},
                                               {"morph_to_input", d.b_to_a.max / diag},
                                               {"morph_to_input_worst_at", at(d.b_to_a.worst)},
-                                              {"mean", d.mean / diag}};
+                                              {"mean", d.mean / diag},
+                                              {"samples", ho.samples}};
     };
-    sides(src.in.mesh, start, "source");
-    sides(tgt.in.mesh, end_mesh, "target");
+    sides(src.in.mesh, start, "source", opt.topology == Topology::Source);
+    sides(tgt.in.mesh, end_mesh, "target", opt.topology != Topology::Source);
     t_error = te.seconds();
   };
   StagingDir out(out_dir);

@@ -5,33 +5,23 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
-#include <nanoflann.hpp>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/check/vertex_kdtree.hpp"
 #include "engine/core/error.hpp"
 
 namespace mm {
 
 namespace {
 
-struct Cloud {
-  const std::vector<Vec3>& P;
-  size_t kdtree_get_point_count() const { return P.size(); }
-  double kdtree_get_pt(size_t i, size_t k) const { return P[i][k]; }
-  template <class BBox>
-  bool kdtree_get_bbox(BBox&) const { return false; }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, uint32_t>;
-
 // One side of the file being resolved: the input's vertices and a lazily built KD-tree over them.
 struct Resolver {
   const FeatureSide& side;
   const std::string& file;
-  Cloud cloud;
-  std::unique_ptr<KdTree> tree;
+  std::unique_ptr<VertexKdTree> tree;
 
-  Resolver(const FeatureSide& s, const std::string& f) : side(s), file(f), cloud{*s.positions} {}
+  Resolver(const FeatureSide& s, const std::string& f) : side(s), file(f) {}
 
   [[noreturn]] void fail(size_t i, const std::string& name, const std::string& what) const {
     std::ostringstream s;
@@ -58,11 +48,8 @@ struct Resolver {
       const Vec3 q(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
       if (!q.allFinite()) fail(i, name, "coordinates " + v.dump() + " are not finite");
       if (side.positions->empty()) fail(i, name, "mesh has no vertices to snap " + v.dump() + " to");
-      if (!tree) tree = std::make_unique<KdTree>(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-      uint32_t idx = 0;
-      double d2 = 0.0;
-      tree->knnSearch(q.data(), 1, &idx, &d2);
-      return static_cast<int32_t>(idx);
+      if (!tree) tree = std::make_unique<VertexKdTree>(*side.positions);
+      return static_cast<int32_t>(tree->nearest(q));
     }
     fail(i, name, "must be a vertex index (non-negative integer) or [x, y, z] (3 numbers), got " + v.dump());
   }
