@@ -73,6 +73,7 @@ void triangle_bounds(const RTCBoundsFunctionArguments* args) {
   RTCBounds* o = args->bounds_o;
   o->lower_x = round_down(lo[0]), o->lower_y = round_down(lo[1]), o->lower_z = round_down(lo[2]);
   o->upper_x = round_up(hi[0]), o->upper_y = round_up(hi[1]), o->upper_z = round_up(hi[2]);
+  MM_TSAN_RELEASE(args->geometryUserPtr);  // and back to the thread that committed the scene
 }
 
 struct Query {
@@ -131,6 +132,7 @@ ClosestPointBvh::ClosestPointBvh(const std::vector<Vec3>& V, const std::vector<T
   rtcReleaseGeometry(geom);
   MM_TSAN_RELEASE(this);  // see triangle_bounds
   rtcCommitScene(scene);
+  MM_TSAN_ACQUIRE(this);
   const RTCError err = rtcGetDeviceError(device);
   if (err != RTC_ERROR_NONE) {
     rtcReleaseScene(scene);
