@@ -3,6 +3,8 @@
 // created on failure).
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "tests/test_io_util.hpp"
@@ -121,6 +123,20 @@ TEST(WriteMesh, SinglePrecisionReadsBackAsTheFloats) {
     expect_bitwise(to_float(m), to_float(read_mesh(path)));
     write_mesh(path + ".d." + ext, m, Precision::Double);
     EXPECT_LT(fs::file_size(path), fs::file_size(path + ".d." + ext)) << ext;
+  }
+}
+
+TEST(WriteMesh, ObjFrameEqualsWriteMesh) {
+  TempDir dir;
+  const TriMesh m = awkward_mesh(3000, 5000, 13);
+  const std::string faces = obj_face_lines(m.F);
+  for (Precision p : {Precision::Double, Precision::Single}) {
+    write_mesh((dir.path / "a.obj").string(), m, p);
+    write_obj_frame((dir.path / "b.obj").string(), m.V, faces, p);
+    std::ifstream a(dir.path / "a.obj", std::ios::binary), b(dir.path / "b.obj", std::ios::binary);
+    const std::string ta((std::istreambuf_iterator<char>(a)), {}), tb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_FALSE(ta.empty());
+    EXPECT_EQ(ta, tb);
   }
 }
 

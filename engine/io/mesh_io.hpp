@@ -4,6 +4,7 @@
 #pragma once
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "engine/core/mesh.hpp"
 
@@ -24,5 +25,12 @@ enum class Precision { Double, Single };
 // Writes by extension (.obj or .ply). Writes to a temporary file and renames it, so a failed write leaves
 // nothing behind. Throws mm::Error on failure.
 void write_mesh(const std::string& path, const TriMesh& mesh, Precision precision = Precision::Double);
+
+// Frames of one mesh (the same faces, new positions): the face lines are formatted once by
+// obj_face_lines(F), and write_obj_frame(path, V, lines) writes the file write_mesh would write for
+// {V, F} (.obj), byte for byte. Thread-safe.
+std::string obj_face_lines(const std::vector<Tri>& F);
+void write_obj_frame(const std::string& path, const std::vector<Vec3>& V, const std::string& face_lines,
+                     Precision precision = Precision::Double);
 
 }  // namespace mm

@@ -25,15 +25,13 @@ namespace mm {
 
 namespace {
 
-// OBJ text straight into s, sized for the longest possible lines (a shortest round-trip double takes at
-// most 24 characters, a 1-based int32 index at most 10), then trimmed.
-void obj_text(const TriMesh& m, Precision precision, std::string& s) {
-  static constexpr char kHead[] = "# metamorph\n";
-  s.resize(sizeof kHead + m.V.size() * (2 + 3 * 25) + m.F.size() * (2 + 3 * 11));
-  char* p = s.data();
-  p = std::copy(kHead, kHead + sizeof kHead - 1, p);
-  char* const end = s.data() + s.size();
-  for (const Vec3& v : m.V) {
+// OBJ lines straight into [p, end), which holds the longest possible lines (a shortest round-trip double
+// takes at most 24 characters, a 1-based int32 index at most 10); returns the new end of the text.
+constexpr char kObjHead[] = "# metamorph\n";
+constexpr size_t kVertexLine = 2 + 3 * 25, kFaceLine = 2 + 3 * 11;
+
+char* vertex_lines(const std::vector<Vec3>& V, Precision precision, char* p, char* end) {
+  for (const Vec3& v : V) {
     *p++ = 'v';
     for (int k = 0; k < 3; ++k) {
       *p++ = ' ';
@@ -42,7 +40,11 @@ void obj_text(const TriMesh& m, Precision precision, std::string& s) {
     }
     *p++ = '\n';
   }
-  for (const Tri& f : m.F) {
+  return p;
+}
+
+char* face_lines(const std::vector<Tri>& F, char* p, char* end) {
+  for (const Tri& f : F) {
     *p++ = 'f';
     for (int k = 0; k < 3; ++k) {
       *p++ = ' ';
@@ -50,6 +52,17 @@ void obj_text(const TriMesh& m, Precision precision, std::string& s) {
     }
     *p++ = '\n';
   }
+  return p;
+}
+
+// The whole file into s: the head, the vertex lines, then `faces` (preformatted face lines) or F's.
+void obj_text(const std::vector<Vec3>& V, const std::vector<Tri>* F, const std::string* faces,
+              Precision precision, std::string& s) {
+  s.resize(sizeof kObjHead + V.size() * kVertexLine + (faces ? faces->size() : F->size() * kFaceLine));
+  char* p = std::copy(kObjHead, kObjHead + sizeof kObjHead - 1, s.data());
+  char* const end = s.data() + s.size();
+  p = vertex_lines(V, precision, p, end);
+  p = faces ? std::copy(faces->begin(), faces->end(), p) : face_lines(*F, p, end);
   s.resize(static_cast<size_t>(p - s.data()));
 }
 
@@ -172,7 +185,7 @@ void write_mesh(const std::string& path, const TriMesh& mesh, Precision precisio
   // pages cost far more than formatting (first touch runs at about 0.3 GiB/s here).
   thread_local std::string bytes;
   if (ext == "obj") {
-    obj_text(mesh, precision, bytes);
+    obj_text(mesh.V, &mesh.F, nullptr, precision, bytes);
     return write_atomically(path, bytes);
   }
   if (ext == "ply") {
@@ -180,6 +193,19 @@ void write_mesh(const std::string& path, const TriMesh& mesh, Precision precisio
     return write_atomically(path, bytes);
   }
   throw Error(path + ": cannot write meshes with extension '" + ext + "' (expected .obj or .ply)");
+}
+
+std::string obj_face_lines(const std::vector<Tri>& F) {
+  std::string s(F.size() * kFaceLine, '\0');
+  s.resize(static_cast<size_t>(face_lines(F, s.data(), s.data() + s.size()) - s.data()));
+  return s;
+}
+
+void write_obj_frame(const std::string& path, const std::vector<Vec3>& V, const std::string& face_lines,
+                     Precision precision) {
+  thread_local std::string bytes;  // as in write_mesh
+  obj_text(V, nullptr, &face_lines, precision, bytes);
+  write_atomically(path, bytes);
 }
 
 }  // namespace mm

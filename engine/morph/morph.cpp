@@ -77,24 +77,24 @@ PosePath pose_path(const MorphComputation& c) {
 void write_frames(const std::filesystem::path& dir, const TriMesh& start, const std::vector<Vec3>& end,
                   int32_t frames, const PosePath* pose, Precision precision, const Exec& exec) {
   std::filesystem::create_directories(dir);
-  auto one = [&](int32_t i, TriMesh& buf) {
+  const std::string faces = obj_face_lines(start.F);  // the same in every frame: formatted once
+  auto one = [&](int32_t i, std::vector<Vec3>& V) {
     const double t = frames == 1 ? 0.0 : double(i) / double(frames - 1);
     if (pose)
-      pose->frame(start.V, end, t, buf.V);
+      pose->frame(start.V, end, t, V);
     else
-      interpolate(start.V, end, t, buf.V);
+      interpolate(start.V, end, t, V);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.obj", i);
-    write_mesh((dir / name).string(), buf, precision);
+    write_obj_frame((dir / name).string(), V, faces, precision);
   };
   if (exec.serial) {
-    TriMesh buf{{}, start.F};
-    for (int32_t i = 0; i < frames; ++i) one(i, buf);
+    std::vector<Vec3> V;
+    for (int32_t i = 0; i < frames; ++i) one(i, V);
   } else {
     mm::parallel_for(tbb::blocked_range<int32_t>(0, frames, 1), [&](const tbb::blocked_range<int32_t>& r) {
-      thread_local TriMesh buf;
-      buf.F = start.F;
-      for (int32_t i = r.begin(); i < r.end(); ++i) one(i, buf);
+      thread_local std::vector<Vec3> V;  // reused from frame to frame
+      for (int32_t i = r.begin(); i < r.end(); ++i) one(i, V);
     });
   }
 }
