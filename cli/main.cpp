@@ -3,8 +3,13 @@
 // 0 success, 1 unreadable input or failure, 2 invalid input.
 #include <tbb/global_control.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdlib>
+#include <cstring>
 #include <iostream>
+#include <string>
 
 #include "cli/commands.hpp"
 #include "engine/core/error.hpp"
@@ -28,10 +33,35 @@ ThreadScope::ThreadScope(const Exec& exec) {
 }
 ThreadScope::~ThreadScope() { delete static_cast<tbb::global_control*>(control); }
 
+namespace {
+
+// Fresh memory is slow here (first touch about 0.3 GiB/s: page faults), and the morph's buffers are
+// large. glibc backs its big allocations with transparent huge pages when the tunable
+// glibc.malloc.hugetlb=1 is set, which it reads at process start only: so the process sets it and
+// restarts itself once (metamesh 1.8 -> 1.2 s and frame writing 2.2 -> 1.7 s on cow -> horse). Results
+// do not depend on it. METAMORPH_NO_HUGEPAGES=1 turns it off; if the restart fails, the run goes on.
+void restart_with_huge_pages(char** argv) {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (std::getenv("METAMORPH_NO_HUGEPAGES") || (tunables && std::strstr(tunables, "glibc.malloc.hugetlb")))
+    return;
+  const bool had = tunables != nullptr;
+  const std::string old = had ? tunables : "";
+  const std::string value = old.empty() ? "glibc.malloc.hugetlb=1" : old + ":glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  if (had)  // exec failed: carry on as we are
+    setenv("GLIBC_TUNABLES", old.c_str(), 1);
+  else
+    unsetenv("GLIBC_TUNABLES");
+}
+
+}  // namespace
+
 }  // namespace mm::cli
 
 int main(int argc, char** argv) {
   using namespace mm::cli;
+  restart_with_huge_pages(argv);
   CLI::App app{"metamorph: 3D mesh morphing between closed genus-0 triangle meshes"};
   app.require_subcommand(0, 1);
   int status = 0;
