@@ -8,6 +8,7 @@
 #pragma once
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <cstddef>
 #include <vector>
@@ -33,6 +34,28 @@ void parallel_for(const Range& range, const Body& body) {
     body(r);
     MM_TSAN_RELEASE(&join);
   });
+  MM_TSAN_ACQUIRE(&join);
+}
+
+// f() and g() side by side (tbb::parallel_invoke), or one after the other when `serial`. An exception
+// from either is rethrown here after both have stopped.
+template <class F, class G>
+void parallel_invoke(bool serial, const F& f, const G& g) {
+  if (serial) {
+    f();
+    g();
+    return;
+  }
+  char fork = 0, join = 0;
+  MM_TSAN_RELEASE(&fork);
+  auto wrap = [&](const auto& h) {
+    return [&] {
+      MM_TSAN_ACQUIRE(&fork);
+      h();
+      MM_TSAN_RELEASE(&join);
+    };
+  };
+  tbb::parallel_invoke(wrap(f), wrap(g));
   MM_TSAN_ACQUIRE(&join);
 }
 

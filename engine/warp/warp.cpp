@@ -8,6 +8,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
+#include "engine/core/parallel.hpp"
 #include "engine/core/sphere_embedding.hpp"
 #include "engine/core/timer.hpp"
 #include "engine/warp/rbf_fit.hpp"
@@ -411,10 +412,10 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
       }
     }
 
-  if (n > 0) {
-    warp_one(S_src, F_src, cs, goal, pairs, opt, "source", rep.source);
-    warp_one(S_tgt, F_tgt, ct, goal, pairs, opt, "target", rep.target);
-  }
+  if (n > 0)  // the two sides move toward the same fixed goals: independent, side by side
+    mm::parallel_invoke(
+        opt.exec.serial, [&] { warp_one(S_src, F_src, cs, goal, pairs, opt, "source", rep.source); },
+        [&] { warp_one(S_tgt, F_tgt, ct, goal, pairs, opt, "target", rep.target); });
   for (size_t i = 0; i < n; ++i) {
     const double r = (S_src[cs[i]] - S_tgt[ct[i]]).norm();
     rep.max_residual = std::max(rep.max_residual, r);
