@@ -115,6 +115,23 @@ TEST(Morph, FailedRunLeavesNothing) {
     EXPECT_EQ(e.path().filename().string().find(".never.tmp"), std::string::npos) << e.path();
 }
 
+TEST(Morph, TwoBadInputsNameTheSourceOnBothPaths) {
+  Inputs in;
+  const fs::path bad_source = in.dir / "open_source.obj", bad_target = in.dir / "open_target.obj";
+  test::write_open_mesh(bad_source);
+  test::write_open_mesh(bad_target);
+  for (bool serial : {true, false}) {
+    MorphOptions o = small_options();
+    o.exec = Exec{serial, 0};
+    try {
+      compute_morph(bad_source.string(), bad_target.string(), o);
+      FAIL() << "open inputs accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("open_source.obj"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Morph, ParallelResultDoesNotDependOnThreadCount) {
   Inputs in;
   MorphOptions o = small_options();

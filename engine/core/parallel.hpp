@@ -11,6 +11,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <cstddef>
+#include <exception>
 #include <vector>
 
 #if defined(__SANITIZE_THREAD__)
@@ -37,26 +38,34 @@ void parallel_for(const Range& range, const Body& body) {
   MM_TSAN_ACQUIRE(&join);
 }
 
-// f() and g() side by side (tbb::parallel_invoke), or one after the other when `serial`. An exception
-// from either is rethrown here after both have stopped.
+// f() and g() side by side (tbb::parallel_invoke), or one after the other when `serial`. Both always
+// run to the end; then f's exception, if any, else g's is rethrown: the same error on both paths,
+// whatever the timing.
 template <class F, class G>
 void parallel_invoke(bool serial, const F& f, const G& g) {
-  if (serial) {
-    f();
-    g();
-    return;
-  }
+  std::exception_ptr ef, eg;
   char fork = 0, join = 0;
-  MM_TSAN_RELEASE(&fork);
-  auto wrap = [&](const auto& h) {
+  auto guarded = [&](const auto& h, std::exception_ptr& e) {
     return [&] {
       MM_TSAN_ACQUIRE(&fork);
-      h();
+      try {
+        h();
+      } catch (...) {
+        e = std::current_exception();
+      }
       MM_TSAN_RELEASE(&join);
     };
   };
-  tbb::parallel_invoke(wrap(f), wrap(g));
+  MM_TSAN_RELEASE(&fork);
+  if (serial) {
+    guarded(f, ef)();
+    guarded(g, eg)();
+  } else {
+    tbb::parallel_invoke(guarded(f, ef), guarded(g, eg));
+  }
   MM_TSAN_ACQUIRE(&join);
+  if (ef) std::rethrow_exception(ef);
+  if (eg) std::rethrow_exception(eg);
 }
 
 // A reduction over `range` (a tbb::blocked_range): the range is cut into fixed chunks of its grain size,

@@ -1,7 +1,6 @@
 #include "engine/morph/morph.hpp"
 
 #include <tbb/parallel_for.h>
-#include <tbb/task_group.h>
 
 #include <cstdio>
 #include <fstream>
@@ -159,25 +158,9 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   tgt.path = target;
   stage("read");
   Timer t;
-  // Both inputs are independent until the warp: the parallel path runs them side by side.
-  auto both = [&](auto&& f) {
-    if (exec.serial) {
-      f(src);
-      f(tgt);
-    } else {
-      tbb::task_group g;
-      char fork = 0, join = 0;  // the task's fork and join, made visible to ThreadSanitizer
-      MM_TSAN_RELEASE(&fork);
-      g.run([&] {
-        MM_TSAN_ACQUIRE(&fork);
-        f(src);
-        MM_TSAN_RELEASE(&join);
-      });
-      f(tgt);
-      g.wait();
-      MM_TSAN_ACQUIRE(&join);
-    }
-  };
+  // Both inputs are independent until the warp: the parallel path runs them side by side (and a bad
+  // source is reported before a bad target on both paths).
+  auto both = [&](auto&& f) { mm::parallel_invoke(exec.serial, [&] { f(src); }, [&] { f(tgt); }); };
   both(load);
   c.t_read = t.seconds();
 
@@ -236,7 +219,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   const std::vector<Vec3>& end = c.end;
 
   // The approximation errors (a report figure) and the files are independent: the parallel path computes
-  // the errors in a task while this thread writes (the writing is bound by the file system).
+  // them side by side (mm::parallel_invoke; the writing is bound by the file system).
   nlohmann::json errors = nlohmann::json::object();
   double t_error = 0.0, t_write = 0.0;
   auto measure = [&] {
@@ -286,29 +269,8 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     t_write = tw.seconds();
   };
   if (opt.error_samples > 0) stage("error");
-  if (exec.serial) {
-    measure();
-    stage("write");
-    write();
-  } else {
-    stage("write");
-    tbb::task_group g;
-    char fork = 0, join = 0;  // made visible to ThreadSanitizer, as in compute_morph
-    MM_TSAN_RELEASE(&fork);
-    g.run([&] {
-      MM_TSAN_ACQUIRE(&fork);
-      measure();
-      MM_TSAN_RELEASE(&join);
-    });
-    try {
-      write();
-    } catch (...) {
-      g.wait();
-      throw;
-    }
-    g.wait();
-    MM_TSAN_ACQUIRE(&join);
-  }
+  stage("write");
+  mm::parallel_invoke(exec.serial, measure, write);
 
   nlohmann::json report = {
       {"source", side_json(src)},
