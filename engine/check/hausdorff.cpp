@@ -78,8 +78,9 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
   pts.samples = total > 0 ? opt.samples : 0;
 
   const ClosestPointBvh bvh(B.V, B.F);
-  // Otherwise a sample's bound is its distance to the nearest vertex of B (a point on B): without one,
-  // a query into a mesh of long overlapping slivers (a metamesh at t = 0) visits thousands of boxes.
+  // Each query starts from an upper bound, the distance to a point on B: with opt.a_on_b the nearest
+  // corner of the sample's face, else B's nearest vertex (KD-tree). Without one, a query into a mesh of
+  // long overlapping slivers (a metamesh at t = 0) visits thousands of boxes.
   std::unique_ptr<VertexKdTree> tree;
   if (!opt.a_on_b && !B.V.empty()) tree = std::make_unique<VertexKdTree>(B.V);
   const int64_t count = pts.samples + (opt.a_on_b ? 0 : A.num_vertices());

@@ -125,15 +125,10 @@ bool write_direct(int fd, const std::string& bytes) {
   struct Free {
     void operator()(char* p) const { std::free(p); }
   };
-  thread_local std::unique_ptr<char, Free> buf;
-  thread_local size_t capacity = 0;
-  const size_t whole = bytes.size() / kBlock * kBlock;
   constexpr size_t kChunk = size_t{8} << 20;  // copied and written 8 MiB at a time
-  if (capacity < kChunk) {
-    buf.reset(static_cast<char*>(std::aligned_alloc(kBlock, kChunk)));
-    if (!buf) return false;
-    capacity = kChunk;
-  }
+  thread_local const std::unique_ptr<char, Free> buf(static_cast<char*>(std::aligned_alloc(kBlock, kChunk)));
+  if (!buf) return false;
+  const size_t whole = bytes.size() / kBlock * kBlock;
   for (size_t at = 0; at < whole; at += kChunk) {
     const size_t n = std::min(kChunk, whole - at);
     std::memcpy(buf.get(), bytes.data() + at, n);
