@@ -1,6 +1,6 @@
 // Paper 3.3.1-3.3.2 kernels, serial reference vs TBB path: one round of curvature flattening (refresh
 // of K over all vertices, then |V| moves) and the star-shape test of the projection, on subdivided
-// icospheres with radial noise (2.5k to 164k vertices). Throughput counters: moves/s and faces/s.
+// icospheres with radial noise (2.5k to 655k vertices, 1.3M faces). Throughput counters: moves/s and faces/s.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -81,9 +81,9 @@ void BM_StarTestParallel(benchmark::State& s) { star_test(s, false); }
 }  // namespace
 
 // Levels 4..7: 2562, 10242, 40962, 163842 vertices.
-BENCHMARK(BM_FlattenRoundSerial)->DenseRange(4, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_FlattenRoundParallel)->DenseRange(4, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_StarTestSerial)->DenseRange(4, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_StarTestParallel)->DenseRange(4, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FlattenRoundSerial)->DenseRange(4, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FlattenRoundParallel)->DenseRange(4, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StarTestSerial)->DenseRange(4, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StarTestParallel)->DenseRange(4, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();
