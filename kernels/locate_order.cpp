@@ -33,12 +33,8 @@ uint32_t morton_key(const Vec3& q) {
 // body(chunk) for every chunk in [0, chunks), in one loop or in parallel.
 template <class Body>
 void for_chunks(size_t chunks, bool serial, const Body& body) {
-  if (serial || chunks == 1) {
-    for (size_t c = 0; c < chunks; ++c) body(c);
-    return;
-  }
-  mm::parallel_for(tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t c = r.begin(); c < r.end(); ++c) body(c);
+  mm::for_range(serial || chunks == 1, size_t{0}, chunks, 1, [&](size_t lo, size_t hi) {
+    for (size_t c = lo; c < hi; ++c) body(c);
   });
 }
 

@@ -6,9 +6,6 @@
 // colouring: no two neighbours share a class), Jacobi within a class, so the serial reference and the
 // TBB path give bitwise the same result.
 #pragma once
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <cstdint>
 #include <vector>
 
@@ -33,11 +30,7 @@ template <class Body>
 void for_each_color_class(const RelaxGraph& g, const Exec& exec, Body&& body) {
   for (size_t c = 0; c + 1 < g.class_offset.size(); ++c) {
     const int32_t lo = g.class_offset[c], hi = g.class_offset[c + 1];
-    if (exec.serial)
-      body(lo, hi);
-    else
-      mm::parallel_for(tbb::blocked_range<int32_t>(lo, hi, 64),
-                        [&](const tbb::blocked_range<int32_t>& r) { body(r.begin(), r.end()); });
+    mm::for_range(exec.serial, lo, hi, 64, body);
   }
 }
 

@@ -4,9 +4,6 @@
 // B's nearest vertex by a nanoflann KD-tree); the bound prunes the search, never changes the result.
 #include "engine/check/hausdorff.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -100,14 +97,9 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
       dist[i] = std::sqrt(bvh.closest(p, bound).distance2);
     }
   };
-  if (exec.serial) {
-    run(0, count);
-  } else {
-    // In the caller's arena (the thread count is the process's, see cli/main.cpp): a private arena
-    // would keep the threads of the caller's other tasks out of this loop.
-    mm::parallel_for(tbb::blocked_range<int64_t>(0, count, 256),
-                     [&](const tbb::blocked_range<int64_t>& r) { run(r.begin(), r.end()); });
-  }
+  // In the caller's arena (the thread count is the process's, see cli/main.cpp): a private arena
+  // would keep the threads of the caller's other tasks out of this loop.
+  mm::for_range(exec.serial, int64_t{0}, count, 256, run);
 
   OneSidedDistance out;
   out.points = count;

@@ -38,6 +38,18 @@ void parallel_for(const Range& range, const Body& body) {
   MM_TSAN_ACQUIRE(&join);
 }
 
+// body(lo, hi) over [begin, end): in one call when `serial` (the reference path), else on TBB in pieces
+// of about `grain` (mm::parallel_for). For bodies whose result does not depend on how the range is cut.
+template <class Index, class Body>
+void for_range(bool serial, Index begin, Index end, size_t grain, const Body& body) {
+  if (serial) {
+    body(begin, end);
+    return;
+  }
+  mm::parallel_for(tbb::blocked_range<Index>(begin, end, grain),
+                   [&](const tbb::blocked_range<Index>& r) { body(r.begin(), r.end()); });
+}
+
 // f() and g() side by side (tbb::parallel_invoke), or one after the other when `serial`. Both always
 // run to the end; then f's exception, if any, else g's is rethrown: the same error on both paths,
 // whatever the timing.

@@ -1,8 +1,6 @@
 #include "engine/core/sphere_embedding.hpp"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
 
 #include <cmath>
 #include <numbers>
@@ -39,11 +37,7 @@ SphereValidity validate_sphere_embedding(const std::vector<Vec3>& S, const std::
       area[f] = spherical_triangle_area(a, b, c);
     }
   };
-  if (exec.serial)
-    body(0, nf);
-  else
-    mm::parallel_for(tbb::blocked_range<size_t>(0, nf, 4096),
-                      [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+  mm::for_range(exec.serial, size_t{0}, nf, 4096, body);
 
   SphereValidity v;
   double sum = 0.0;  // summed in face order: the same bits on every path

@@ -1,9 +1,6 @@
 // Paper 3.5, eq. (6); see map_to_surface.hpp.
 #include "engine/metamesh/map_to_surface.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <string>
 
 #include "engine/core/error.hpp"
@@ -25,11 +22,7 @@ std::vector<Vec3> map_to_surface(const std::vector<Vec3>& S_query, const SphereL
       out[i] = b[0] * mesh3d.V[t[0]] + b[1] * mesh3d.V[t[1]] + b[2] * mesh3d.V[t[2]];
     }
   };
-  if (exec.serial)
-    body(0, out.size());
-  else
-    mm::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 4096),
-                      [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+  mm::for_range(exec.serial, size_t{0}, out.size(), 4096, body);
   if (faces) {
     faces->resize(where.size());
     for (size_t i = 0; i < where.size(); ++i) (*faces)[i] = where[i].face;

@@ -1,9 +1,6 @@
 // Paper 3.5 pipeline; see metamesh.hpp.
 #include "engine/metamesh/metamesh.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -55,13 +52,7 @@ void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const 
       probe_err[block[j]] = e2;
     }
   };
-  auto run = [&](size_t n, auto&& body) {
-    if (exec.serial)
-      body(0, n);
-    else
-      mm::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
-                        [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
-  };
+  auto run = [&](size_t n, auto&& body) { mm::for_range(exec.serial, size_t{0}, n, 4096, body); };
   // A face whose corners lie on one source face lies in that face's plane: error 0, no probe needed.
   for (size_t lo = 0; lo < todo.size();) {
     block.clear();

@@ -4,9 +4,6 @@
 // rebuild the twins of the changed region by matching edge keys, and move the points to the children.
 #include "engine/metamesh/refine.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -233,11 +230,7 @@ struct Refiner {
         }
       }
     };
-    if (exec.serial)
-      body(0, changed.size());
-    else
-      mm::parallel_for(tbb::blocked_range<size_t>(0, changed.size(), 256),
-                        [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+    mm::for_range(exec.serial, size_t{0}, changed.size(), 256, body);
     st.walked_points += walked;
     st.red_splits += static_cast<int64_t>(red.size());
     st.green_splits += static_cast<int64_t>(changed.size() - red.size());

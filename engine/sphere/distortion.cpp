@@ -1,9 +1,6 @@
 // Distortion of a spherical parameterization (see distortion.hpp for the measures).
 #include "engine/sphere/distortion.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -40,11 +37,7 @@ SphereDistortion sphere_distortion(const std::vector<Vec3>& V, const std::vector
       angle[f] = sum;
     }
   };
-  if (exec.serial)
-    body(0, nf);
-  else
-    mm::parallel_for(tbb::blocked_range<size_t>(0, nf, 4096),
-                      [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+  mm::for_range(exec.serial, size_t{0}, nf, 4096, body);
 
   SphereDistortion d;
   if (nf == 0) return d;
