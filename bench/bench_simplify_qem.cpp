@@ -1,7 +1,7 @@
 // Paper 3.2 QEM simplification speed: mm::simplify vs meshopt_simplify (the yardstick) on the shared
 // Armadillo and horse, to 2000 and 500 vertices, from the same PCA-normalized input. meshopt gets the
 // matching face budget (2V - 4 faces) and an unbounded error. The counters of the mm runs: cpu_ms (best
-// run), meshopt_ms (best of 5) and ratio = cpu_ms / meshopt_ms, all in thread CPU time.
+// run), meshopt_ms (best run, interleaved with them) and ratio = cpu_ms / meshopt_ms, all in thread CPU time.
 #include <benchmark/benchmark.h>
 
 #include <ctime>
@@ -53,18 +53,6 @@ struct MeshoptInput {
   }
 };
 
-// Best of 5 meshopt runs, thread CPU seconds.
-double meshopt_seconds(const TriMesh& m, int32_t target) {
-  MeshoptInput in(m);
-  double best = 1e30;
-  for (int rep = 0; rep < 5; ++rep) {
-    const double t0 = cpu_seconds();
-    in.run(target);
-    best = std::min(best, cpu_seconds() - t0);
-  }
-  return best;
-}
-
 void BM_Meshopt(benchmark::State& state, const std::string& name) {
   const TriMesh* m = model(name);
   if (!m) return state.SkipWithError("shared model missing");
@@ -86,18 +74,26 @@ void BM_Simplify(benchmark::State& state, const std::string& name) {
   opt.use_error_rule = false;
   int32_t faces = 0;
   double best = 1e30;
+#ifdef MM_HAVE_MESHOPT
+  MeshoptInput in(*m);
+  double best_mo = 1e30;
+#endif
   for (auto _ : state) {
     const double t0 = cpu_seconds();
     const SimplifyResult s = simplify(*m, opt);
     best = std::min(best, cpu_seconds() - t0);
     faces = static_cast<int32_t>(s.F.size());
+#ifdef MM_HAVE_MESHOPT
+    const double t1 = cpu_seconds();  // interleaved: both see the same machine load
+    in.run(opt.target_vertices);
+    best_mo = std::min(best_mo, cpu_seconds() - t1);
+#endif
   }
   state.counters["faces"] = faces;
   state.counters["cpu_ms"] = 1e3 * best;
 #ifdef MM_HAVE_MESHOPT
-  const double mo = meshopt_seconds(*m, opt.target_vertices);
-  state.counters["meshopt_ms"] = 1e3 * mo;
-  state.counters["ratio"] = best / mo;
+  state.counters["meshopt_ms"] = 1e3 * best_mo;
+  state.counters["ratio"] = best / best_mo;
 #endif
 }
 

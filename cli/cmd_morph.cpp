@@ -36,6 +36,10 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
                  "(0: the paper's pseudo-metamesh only)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  sub.add_option("--error-rounds", a.opt.metamesh.error_rounds,
+                 "metamesh: error-driven refinement levels at most (beyond the paper)")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
   sub.add_option("--error-samples", a.opt.error_samples, "area samples per side for the approximation errors")
       ->capture_default_str();
   add_exec_options(sub, a.opt.exec);

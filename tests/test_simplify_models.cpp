@@ -2,8 +2,7 @@
 // simplified to 2000 and 500 vertices stay closed, 2-manifold, genus 0 and non-degenerate, with a
 // two-sided Hausdorff distance (100k area samples + all vertices per side, relative to the bbox
 // diagonal) compared with CGAL's figures; and where the paper's T_err rule stops for every model.
-// The goal is 1.25x CGAL; the horse meets it, the Armadillo does not yet (about 1.3x at 2000 V and 1.5x
-// at 500 V, printed), so the assertion guards against regressions at 1.6x.
+// The bound is the issue's: at most 1.25x CGAL's figure (measured: 0.77x-1.18x, printed).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -67,7 +66,7 @@ TEST(SimplifyModels, HausdorffWithinCgalBound) {
     const double h = hausdorff_relative(m, c);
     std::printf("%s: Hausdorff %.3f%% of bbox diagonal = %.2fx CGAL's %.2f%%\n", what.c_str(), 100 * h,
                 h / q.cgal, 100 * q.cgal);
-    EXPECT_LE(h, 1.6 * q.cgal) << what;
+    EXPECT_LE(h, 1.25 * q.cgal) << what;
   }
 }
 

@@ -5,7 +5,10 @@
 
 #include <iostream>
 
+#include "engine/check/hausdorff.hpp"
+#include "engine/check/prepare_input.hpp"
 #include "engine/core/error.hpp"
+#include "engine/io/mesh_io.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/simplify/simplify.hpp"
@@ -196,4 +199,21 @@ TEST(Simplify, LengthTermKeepsFlatSidesFromNeedleFans) {
   const int64_t plain = needles(0.0), even = needles(0.01);
   std::cout << "plate: needle faces, plain QEM " << plain << ", length term " << even << "\n";
   EXPECT_LT(2 * even, plain);
+}
+
+// Regression: the kept vertex's merged quadric was stored only after its edges were re-costed, so they
+// were queued with the kept vertex's old quadric (r's planes missing) and cheap-looking collapses of
+// curved regions went first. On Spot (shipped, CC0) reduced to 2500 vertices that gave a two-sided
+// Hausdorff distance of 0.17% of the bbox diagonal; with the costs right it is 0.05%.
+TEST(Simplify, StaleQuadricCostsRegressionOnSpot) {
+  TriMesh m = prepare_input(read_mesh(std::string(MM_TEST_DATA) + "/models/spot.obj"), "spot.obj").mesh;
+  apply_pose(pca_pose(m.V, m.F), m.V);
+  SimplifyOptions opt;
+  opt.target_vertices = 2500;
+  opt.use_error_rule = false;
+  const SimplifyResult s = simplify(m, opt);
+  std::vector<int32_t> to_input;
+  const TriMesh c = compact(s, to_input);
+  ASSERT_EQ(c.num_vertices(), 2500);
+  EXPECT_LT(hausdorff_relative(m, c), 0.001);
 }

@@ -84,6 +84,18 @@ TEST(SphereMap, HardShapesTwoResolutions) { hard_shapes(false); }
 
 TEST(SphereMap, HardShapesTetrahedronPath) { hard_shapes(true); }
 
+// Regression: the spiral at resolution 8 flattens at 28 coarse vertices, but the splits from there nest
+// into a region 1e-9 wide by split 28 and find no valid position; the map must fall back to the
+// tetrahedron path instead of failing.
+TEST(SphereMap, SpiralSplitFailureFallsBackToTetrahedron) {
+  const TriMesh m = normalized(make_shape("spiral", 8));
+  const SphereResult res = sphere_map(m);
+  expect_valid(m, res);
+  EXPECT_EQ(res.report.path, "tetrahedron fallback");
+  EXPECT_NE(res.report.path_reason.find("the splits from the flattened mesh failed"), std::string::npos)
+      << res.report.path_reason;
+}
+
 // Regression: with uniform (ring centroid) targets, long limbs were crushed exponentially (area |log|
 // mean 7-13 on these shapes); the area target keeps it below 1.
 TEST(SphereMap, AreaTargetKeepsLimbsUniformCrushesThem) {

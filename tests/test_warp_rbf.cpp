@@ -152,15 +152,71 @@ TEST(Kabsch, AlignEmbeddingsKeepsValidityAndMatchesFeatures) {
   // Pairs: target vertices and the source vertex that R sends nearest to them.
   std::vector<FeaturePair> pairs;
   for (int32_t t : {0, 5, 17, 40, 77}) pairs.push_back({"f", warp_test::nearest(Sa, R * Sb[t]), t});
-  const AlignReport rep = align_embeddings(Sa, a.F, Sb, pairs);
+  const AlignReport rep = align_embeddings(Sa, a.F, Sb, pairs, 0.6);
   ASSERT_TRUE(rep.applied) << rep.note;
+  EXPECT_LT(rep.moebius.norm(), 1e-6);  // a pure rotation: the fit finds no zoom
   EXPECT_LT(rep.rms_after, rep.rms_before);
   EXPECT_LT(rep.rms_after, 1e-12);  // level-2 vertices are level-3 vertices: the match is exact
   EXPECT_TRUE(validate_sphere_embedding(Sa, a.F).ok());
   EXPECT_LT((rep.rotation - R.transpose()).norm(), 1e-12);
 
   std::vector<FeaturePair> one = {pairs[0]};
-  const AlignReport skip = align_embeddings(Sa, a.F, Sb, one);
+  const AlignReport skip = align_embeddings(Sa, a.F, Sb, one, 0.6);
   EXPECT_FALSE(skip.applied);
   EXPECT_NE(skip.note.find("fewer than 2"), std::string::npos);
+}
+
+TEST(Moebius, MapStaysOnTheSphereFixesItsAxisAndZooms) {
+  std::mt19937_64 rng(5);
+  const Vec3 a(0.2, -0.3, 0.4);
+  const Vec3 u = a.normalized();
+  EXPECT_LT((moebius_map(a, u) - u).norm(), 1e-15);
+  EXPECT_LT((moebius_map(a, -u) + u).norm(), 1e-15);
+  for (const Vec3& x : random_on_sphere(100, rng)) {
+    EXPECT_NEAR(moebius_map(a, x).norm(), 1.0, 1e-14);
+    EXPECT_EQ(moebius_map(Vec3::Zero(), x), x);
+  }
+  // Near u, distances grow by (1 + |a|) / (1 - |a|).
+  const Vec3 t = u.cross(Vec3(1, 0, 0)).normalized(), x = (u + 1e-6 * t).normalized();
+  const double zoom = (moebius_map(a, x) - u).norm() / (x - u).norm();
+  EXPECT_NEAR(zoom, (1 + a.norm()) / (1 - a.norm()), 1e-4);
+}
+
+TEST(Moebius, FitRecoversAKnownConformalMap) {
+  std::mt19937_64 rng(6);
+  const Eigen::Matrix3d R = warp_test::random_rotation(rng);
+  const Vec3 a(-0.25, 0.1, 0.3);
+  const std::vector<Vec3> from = random_on_sphere(7, rng);
+  std::vector<Vec3> to;
+  for (const Vec3& p : from) to.push_back(R * moebius_map(a, p));
+  const Vec3 fit = fit_moebius(from, to, 0.6);
+  double worst = 0.0;
+  for (size_t i = 0; i < from.size(); ++i) {
+    std::vector<Vec3> m;
+    for (const Vec3& p : from) m.push_back(moebius_map(fit, p));
+    worst = std::max(worst, (kabsch_rotation(m, to) * m[i] - to[i]).norm());
+  }
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_LT((fit - a).norm(), 1e-3);
+  // A bound below the true |a| keeps the fit inside it.
+  EXPECT_LE(fit_moebius(from, to, 0.2).norm(), 0.2);
+}
+
+TEST(Moebius, AlignEmbeddingsZoomsAClusterAndStaysValid) {
+  // Target features spread, source features clustered around +z: the fit zooms in there.
+  const TriMesh m = warp_test::icosphere(3);
+  std::vector<Vec3> Ss = warp_test::embed(m, Vec3(1, 1, 1), Eigen::Matrix3d::Identity()), St = Ss;
+  const Vec3 a(0, 0, 0.5);
+  for (Vec3& p : St) p = snap_to_sphere(moebius_map(a, p));
+  std::vector<FeaturePair> pairs;
+  for (int32_t v : {0, 3, 9, 20, 33, 101, 300}) pairs.push_back({"f", v, v});
+  const AlignReport rep = align_embeddings(Ss, m.F, St, pairs, 0.6);
+  ASSERT_TRUE(rep.applied) << rep.note;
+  EXPECT_NEAR(rep.zoom, 3.0, 1e-3);
+  EXPECT_LT(rep.rms_after, 1e-6);
+  EXPECT_TRUE(validate_sphere_embedding(Ss, m.F).ok());
+  std::vector<Vec3> S0 = warp_test::embed(m, Vec3(1, 1, 1), Eigen::Matrix3d::Identity());
+  const AlignReport rot = align_embeddings(S0, m.F, St, pairs, 0.0);  // rotation only
+  EXPECT_EQ(rot.zoom, 1.0);
+  EXPECT_GT(rot.rms_after, 100 * rep.rms_after);
 }

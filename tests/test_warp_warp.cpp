@@ -87,6 +87,7 @@ TEST(Warp, FoldOversTriggerSmallerSteps) {
   WarpOptions opt;
   opt.steps = 1;
   opt.radius = 0.35;
+  opt.max_moebius = 0.0;        // rotation only: a Moebius zoom would take most of the deformation
   opt.max_held_fraction = 0.0;  // halving only
   const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt);
   EXPECT_GT(rep.source.retries + rep.target.retries, 0);
@@ -157,13 +158,16 @@ TEST(Warp, SerialEqualsParallelAndRepeats) {
       if (by_vertex) {  // as in FoldOversTriggerSmallerSteps: folded steps go vertex by vertex
         opt.steps = 1;
         opt.radius = 0.35;
+        opt.max_moebius = 0.0;
         opt.max_held_fraction = 0.0;
         opt.max_retries = 0;
       }
       reps.push_back(warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt));
       runs.push_back(std::move(c));
     }
-    if (by_vertex) EXPECT_GT(reps[0].source.vertex_steps + reps[0].target.vertex_steps, 0);
+    if (by_vertex) {
+      EXPECT_GT(reps[0].source.vertex_steps + reps[0].target.vertex_steps, 0);
+    }
     for (size_t k = 1; k < runs.size(); ++k) {
       EXPECT_EQ(std::memcmp(runs[0].Sa.data(), runs[k].Sa.data(), runs[0].Sa.size() * sizeof(Vec3)), 0) << k;
       EXPECT_EQ(std::memcmp(runs[0].Sb.data(), runs[k].Sb.data(), runs[0].Sb.size() * sizeof(Vec3)), 0) << k;

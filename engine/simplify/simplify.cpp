@@ -3,7 +3,10 @@
 // Structure: a dynamic halfedge mesh on flat arrays (halfedge h = 3f+i from F[f][i] to F[f][i+1], twin,
 // one outgoing halfedge and the degree per vertex); a collapse kills two faces, relinks four twins and
 // renames the removed vertex in its fan. Quadrics are the area-weighted face plane quadrics summed per
-// vertex. The queue is a binary min-heap of 64-bit keys (float cost bits << 32 | halfedge; cost ties break
+// vertex. Two phases: batch passes while the mesh has more than kBatchFloor vertices (the live
+// edges sorted by cost, radix, once per pass, and taken in that order, skipping edges re-costed during the
+// pass; meshoptimizer's idea, with exact costs for every untouched edge), then a queue. The queue is a
+// binary min-heap of 64-bit keys (float cost bits << 32 | halfedge; cost ties break
 // by halfedge index, so runs are deterministic) with lazy deletion and lazy re-keying. Each halfedge has a
 // slot: `cost`, the edge's current cost if h is the edge's canonical halfedge (else none), and `queued`,
 // the key of its one live heap entry (else none). Entries are versioned by that key: a popped entry whose
@@ -55,9 +58,15 @@ namespace {
 
 constexpr double kMinCos = 0.3;       // faces may turn by up to acos(0.3) = 72.5 degrees
 constexpr double kMinQuality = 0.02;  // 4 sqrt(3) area / sum(edge^2); 1 for an equilateral triangle
+// Batch passes run down to kBatchFloor vertices (whatever the target, so that a run to N vertices is a
+// prefix of every run to fewer), each taking at most half of the vertices above it, while that is at
+// least kMinBatch. Measured on Armadillo and horse at 2000 and 500 vertices: Hausdorff within 1.25x of
+// CGAL's; batching further down, or whole passes, broke that bound at 2000 vertices.
+constexpr int32_t kBatchFloor = 5000;
+constexpr int32_t kMinBatch = 64;
 
 // Q(x) = x^T A x + 2 b.x + c with A symmetric: a = (A00, A01, A02, A11, A12, A22).
-struct Quadric {
+struct alignas(16) Quadric {
   double a[6] = {0, 0, 0, 0, 0, 0};
   double b[3] = {0, 0, 0};
   double c = 0;
@@ -75,12 +84,14 @@ struct Quadric {
   }
 };
 
-Quadric plane_quadric(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
+// The area-weighted plane quadric of triangle (p0, p1, p2); adds its area to `area`.
+Quadric plane_quadric(const Vec3& p0, const Vec3& p1, const Vec3& p2, double& area) {
   Vec3 n = (p1 - p0).cross(p2 - p0);
   const double len = n.norm();
   Quadric q;
   if (len == 0) return q;
   const double w = 0.5 * len;  // area weight
+  area += w;
   n /= len;
   const double d = -n.dot(p0);
   q.a[0] = w * n[0] * n[0], q.a[1] = w * n[0] * n[1], q.a[2] = w * n[0] * n[2];
@@ -106,7 +117,7 @@ double place(const Quadric& q, const Vec3& pa, const Vec3& pb, Vec3& x) {
                  -(c02 * b[0] + c12 * b[1] + c22 * b[2]) / det);
     if ((s - 0.5 * (pa + pb)).squaredNorm() <= (pa - pb).squaredNorm()) {
       x = s;
-      return std::max(q.eval(s), 0.0);
+      return std::max(q.c + b[0] * s[0] + b[1] * s[1] + b[2] * s[2], 0.0);  // Q(s) = c + b.s as A s = -b
     }
   }
   const Vec3 mid = 0.5 * (pa + pb);
@@ -142,6 +153,7 @@ double point_triangle_d2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
 }
 
 constexpr uint32_t kNoEntry = 0xffffffffu;  // a NaN pattern, never a cost
+constexpr uint32_t kDirty = 0xfffffffeu;    // batch passes: cost to compute at the next snapshot
 
 uint32_t cost_bits(double cost) {
   const float c = std::isfinite(cost) ? static_cast<float>(cost) : FLT_MAX;  // cost >= 0
@@ -239,15 +251,14 @@ class Collapser {
     for (int32_t h = 0; h < static_cast<int32_t>(twin_.size()); ++h) out_[from(h)] = h;
     deg_.assign(nv, 0);
     Q_.assign(nv, Quadric{});
+    double area = 0.0;
     for (const Tri& t : F_) {
-      const Quadric q = plane_quadric(P_[t[0]], P_[t[1]], P_[t[2]]);
+      const Quadric q = plane_quadric(P_[t[0]], P_[t[1]], P_[t[2]], area);
       for (int i = 0; i < 3; ++i) {
         ++deg_[t[i]];
         Q_[t[i]].add(q);
       }
     }
-    double area = 0.0;
-    for (const Tri& t : F_) area += 0.5 * (P_[t[1]] - P_[t[0]]).cross(P_[t[2]] - P_[t[0]]).norm();
     length_ = length_weight * area / static_cast<double>(std::max<size_t>(F_.size(), 1));
     fdead_.assign(F_.size(), 0);
     slot_.assign(twin_.size(), Slot{});
@@ -260,14 +271,8 @@ class Collapser {
     rec.ring_offset.reserve(rec.ring_offset.size() + nv);
     rec.ring.reserve(rec.ring.size() + 7 * static_cast<size_t>(nv));
     rem_.reserve(nv), kept_.reserve(nv);
-    heap_.reserve(twin_.size());
     for (int32_t h = 0; h < static_cast<int32_t>(twin_.size()); ++h)
-      if (h < twin_[h]) {
-        const uint32_t c = cost_of(h);
-        slot_[h] = {c, c};
-        heap_.push_back(key(c, h));
-      }
-    std::make_heap(heap_.begin(), heap_.end(), std::greater<>{});
+      if (h < twin_[h]) slot_[h].cost = cost_of(h);
   }
 
   // Runs collapses until a stop rule fires; returns why.
@@ -279,6 +284,38 @@ class Collapser {
     bool geometric = true;
     int32_t collapses_since_refill = 1;
     StopReason stop = StopReason::TargetReached;  // the target or the min_vertices floor
+    // After each collapse: the error rule at a block boundary; true when it stops the run.
+    auto rule_stops = [&] {
+      if (!rule || static_cast<int32_t>(s_.record.size() - block_start) != opt.window) return false;
+      s_.last_mse = block_mse(block_start, block_vertices);
+      if (s_.last_mse > opt.max_error) {
+        undo_block(block_start);
+        return true;
+      }
+      block_start = s_.record.size();
+      block_vertices = alive_count_;
+      return false;
+    };
+    // Batch passes while far above the floor: the live edges sorted by cost once per pass and taken in
+    // that order, skipping those re-costed by an earlier collapse of the pass (their entry is stale),
+    // at most half of the vertices above kBatchFloor per pass. Edges not re-costed keep their exact
+    // cost, so the order differs from the heap's only near this pass's collapses.
+    batching_ = true;
+    while (alive_count_ > floor && (alive_count_ - kBatchFloor) / 2 >= kMinBatch) {
+      snapshot();
+      const int32_t goal = (alive_count_ - kBatchFloor) / 2;
+      int32_t done = 0;
+      for (size_t i = 0; i < snap_.size() && done < goal && alive_count_ > floor; ++i) {
+        const int32_t h = static_cast<int32_t>(snap_[i] & 0xffffffffu);
+        if (slot_[h].cost != static_cast<uint32_t>(snap_[i] >> 32) || !try_collapse(h, true)) continue;
+        ++done;
+        if (rule_stops()) return StopReason::ErrorThreshold;
+      }
+      if (done == 0) break;
+    }
+    batching_ = false;
+    clean();
+    build_heap();
     while (alive_count_ > floor) {
       if (heap_.empty()) {
         if (collapses_since_refill == 0) {
@@ -311,15 +348,7 @@ class Collapser {
         continue;
       }
       ++collapses_since_refill;
-      if (rule && static_cast<int32_t>(s_.record.size() - block_start) == opt.window) {
-        s_.last_mse = block_mse(block_start, block_vertices);
-        if (s_.last_mse > opt.max_error) {
-          undo_block(block_start);
-          return StopReason::ErrorThreshold;
-        }
-        block_start = s_.record.size();
-        block_vertices = alive_count_;
-      }
+      if (rule_stops()) return StopReason::ErrorThreshold;
     }
     if (rule && s_.record.size() > block_start) {  // the unfinished last block is judged too
       const double mse = block_mse(block_start, block_vertices);
@@ -383,10 +412,48 @@ class Collapser {
   // Re-costs the edge of h, making h its canonical halfedge; queues it unless its queued key is <= the
   // new cost (kNoEntry is above every cost).
   void update(int32_t h) {
+    slot_[twin_[h]].cost = kNoEntry;
+    if (batching_) {  // re-costed once, at the next snapshot, however often touched in this pass
+      slot_[h].cost = kDirty;
+      return;
+    }
     const uint32_t c = cost_of(h);
     slot_[h].cost = c;
-    slot_[twin_[h]].cost = kNoEntry;
     if (slot_[h].queued > c) push(c, h);
+  }
+
+  // Costs of the edges touched since the last snapshot.
+  void clean() {
+    for (int32_t h = 0; h < static_cast<int32_t>(slot_.size()); ++h)
+      if (slot_[h].cost == kDirty) slot_[h].cost = cost_of(h);
+  }
+
+  // snap_: the keys of the live edges (their canonical halfedge's cost), ascending. LSD radix sort of
+  // the 32 cost bits in 4 passes over keys listed in halfedge order (ties stay in halfedge order).
+  void snapshot() {
+    snap_.clear();
+    for (int32_t h = 0; h < static_cast<int32_t>(slot_.size()); ++h) {
+      if (slot_[h].cost == kDirty) slot_[h].cost = cost_of(h);
+      if (slot_[h].cost != kNoEntry) snap_.push_back(key(slot_[h].cost, h));
+    }
+    snap_tmp_.resize(snap_.size());
+    for (int shift = 32; shift < 64; shift += 8) {
+      std::array<uint32_t, 257> count{};
+      for (uint64_t k : snap_) ++count[((k >> shift) & 255) + 1];
+      for (int i = 0; i < 256; ++i) count[i + 1] += count[i];
+      for (uint64_t k : snap_) snap_tmp_[count[(k >> shift) & 255]++] = k;
+      snap_.swap(snap_tmp_);
+    }
+  }
+
+  // The heap of the sequential phase: one entry per live edge, on its canonical halfedge.
+  void build_heap() {
+    heap_.clear();
+    for (int32_t h = 0; h < static_cast<int32_t>(slot_.size()); ++h) {
+      slot_[h].queued = slot_[h].cost;
+      if (slot_[h].cost != kNoEntry) heap_.push_back(key(slot_[h].cost, h));
+    }
+    std::make_heap(heap_.begin(), heap_.end(), std::greater<>{});
   }
 
   void refill() {
@@ -425,11 +492,12 @@ class Collapser {
     for (int32_t i = 0; i < count; ++i, x = ccw(x)) {
       const Vec3& a = P_[to(x)];
       const Vec3& b = P_[to(next(x))];
+      // Squared forms of n0.n1 > kMinCos |n0| |n1| and 2 sqrt(3) |n1| >= kMinQuality e2 (no roots).
       const Vec3 n0 = (a - v).cross(b - v), n1 = (a - p).cross(b - p);
-      const double l1 = n1.norm();
-      if (n0.dot(n1) <= kMinCos * n0.norm() * l1) return false;
+      const double d = n0.dot(n1), l1 = n1.squaredNorm();
+      if (d <= 0 || d * d <= kMinCos * kMinCos * n0.squaredNorm() * l1) return false;
       const double e2 = (a - p).squaredNorm() + (b - p).squaredNorm() + (a - b).squaredNorm();
-      if (2 * std::sqrt(3.0) * l1 < kMinQuality * e2) return false;
+      if (12 * l1 < kMinQuality * kMinQuality * e2 * e2) return false;
     }
     return true;
   }
@@ -447,8 +515,8 @@ class Collapser {
     const int32_t g = twin_[h];
     if (geometric && (!fan_ok(ccw(h), deg_[r] - 2, p) || !fan_ok(ccw(g), deg_[k] - 2, p)))
       return false;
+    Q_[k] = q;  // before collapse(): it re-costs k's edges with it
     collapse(h, p);
-    Q_[k] = q;
     return true;
   }
 
@@ -548,6 +616,8 @@ class Collapser {
   int32_t alive_count_ = 0;
   double length_ = 0.0;  // SimplifyOptions::length_weight times the mean face area
   std::vector<uint64_t> heap_, parked_;
+  std::vector<uint64_t> snap_, snap_tmp_;  // batch passes: sorted edge keys
+  bool batching_ = false;                  // in a batch pass: re-costed edges are not queued
 };
 
 void run(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& opt, bool fallback) {

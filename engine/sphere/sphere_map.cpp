@@ -109,6 +109,116 @@ bool repair_and_place(std::vector<Vec3>& S, const SplitMesh& m, int32_t k, const
   return false;
 }
 
+// The guaranteed coarse embedding: s simplified on to a tetrahedron (topology-only collapses allowed),
+// embedded as a regular one.
+void to_tetrahedron(SimplifyResult& s, const SphereOptions& opt, std::vector<Vec3>& S, SphereReport& rep) {
+  SimplifyOptions tet = opt.simplify;
+  tet.use_error_rule = false;
+  tet.target_vertices = 4;
+  tet.min_vertices = 4;
+  const Timer t;
+  simplify_further(s, tet);
+  rep.t_simplify += t.seconds();
+  if (s.vertices != 4)
+    throw Error("sphere map: simplification stopped at " + std::to_string(s.vertices) +
+                " vertices, not a tetrahedron (" + to_string(s.stop) + ")");
+  embed_tetrahedron(s.F, S);
+}
+
+void check_coarse(const SimplifyResult& s, const std::vector<Vec3>& S, const SphereOptions& opt,
+                  SphereReport& rep) {
+  std::vector<Vec3> Sc;
+  std::vector<int32_t> to_input;
+  const TriMesh coarse = compact(s, to_input);
+  for (int32_t v : to_input) Sc.push_back(S[v]);
+  rep.coarse_validity = validate_sphere_embedding(Sc, coarse.F, opt.exec);
+  require_valid(rep.coarse_validity, "the coarse embedding");
+}
+
+// 3.3.3: the vertex splits from the coarse embedding in S back to the full mesh, then the final
+// relaxation. Returns "" on success, else why a split found no valid position (S is then partial).
+std::string split_to_full(const TriMesh& mesh, const SimplifyResult& s, const SphereOptions& opt,
+                          std::vector<Vec3>& S, SphereReport& rep) {
+  rep.splits = rep.kernel_splits = rep.bisector_splits = rep.repaired_splits = 0;
+  // Newest collapse first; relaxation each time the vertex count grows by relax_growth.
+  Timer t;
+  const int32_t nv = mesh.num_vertices();
+  SplitMesh m = make_split_mesh(s.F, nv, mesh.F.size());
+  const CollapseRecord& rec = s.record;
+  SplitScratch scratch;
+  std::vector<int32_t> local, local_offset, local_nbr;
+  RelaxGraph g;
+  std::vector<int32_t> row_of(nv);
+  RelaxParams rp;
+  rp.sweeps = opt.relax_sweeps;
+  rp.target = opt.relax_target;
+  rp.V3 = &mesh.V;
+  int64_t alive = s.vertices, relaxed_at = s.vertices;
+  double relax_seconds = 0.0;
+  // Sweeps at a level: at least relax_sweeps, more on small meshes (relax_budget moves per level), where
+  // a sweep is cheap and a few sweeps only reach a few rings.
+  auto level_relax = [&] {
+    Timer tr;
+    build_graph(m, g, row_of);
+    rp.sweeps = static_cast<int32_t>(std::clamp<int64_t>(opt.relax_budget / alive, opt.relax_sweeps, 1000));
+    rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
+    relaxed_at = alive;
+    relax_seconds += tr.seconds();
+  };
+  if (opt.relax) level_relax();
+  for (size_t i = rec.size(); i-- > 0;) {
+    const int32_t r = rec.removed[i], k = rec.kept[i];
+    const int32_t* y = &rec.ring[rec.ring_offset[i] + 1];
+    const int32_t j = rec.ring_offset[i + 1] - rec.ring_offset[i] - 1;
+    Vec3 pos;
+    const SplitPlacement how = place_split_vertex(S, k, y, j, scratch, pos);
+    if (how == SplitPlacement::Kernel) ++rep.kernel_splits;
+    if (how == SplitPlacement::Bisector) ++rep.bisector_splits;
+    if (how == SplitPlacement::None) {
+      if (!repair_and_place(S, m, k, y, j, scratch, pos)) {
+        double near = 1e300, far = 0.0;
+        for (int32_t q = 0; q < j; ++q) {
+          near = std::min(near, (S[y[q]] - S[k]).norm());
+          far = std::max(far, (S[y[q]] - S[k]).norm());
+        }
+        return "vertex split " + std::to_string(rec.size() - i) + " of " + std::to_string(rec.size()) +
+               " (vertex " + std::to_string(r) + " from " + std::to_string(k) + ", ring of " +
+               std::to_string(j) + ", ring distances " + fmt(near) + " .. " + fmt(far) +
+               "): no valid position, even after local repair";
+      }
+      ++rep.repaired_splits;
+    }
+    S[r] = pos;
+    split_vertex(m, r, k, y, j);
+    if (how != SplitPlacement::Grid) {  // a cramped star: heal the neighbourhood before it cascades
+      local.assign({r, k});
+      relax_around(S, m, local, 1, 3, local_offset, local_nbr);
+    } else if (opt.relax && opt.split_relax_rounds > 0) {
+      local.assign({r, k});
+      split_mesh_rings(m, local, local_offset, local_nbr);
+      for (int32_t round = 0; round < opt.split_relax_rounds; ++round)
+        for (int q = 0; q < 2; ++q)
+          relax_vertex(S, local[q], &local_nbr[local_offset[q]], local_offset[q + 1] - local_offset[q], rp);
+    }
+    ++rep.splits;
+    if (opt.relax && double(++alive) >= opt.relax_growth * double(relaxed_at) && i > 0) level_relax();
+  }
+  rep.t_splits = t.seconds() - relax_seconds;
+  rep.split_validity = validate_sphere_embedding(S, mesh.F, opt.exec);
+  require_valid(rep.split_validity, "the vertex splits");
+
+  t.reset();
+  if (opt.relax) {
+    build_graph(m, g, row_of);
+    rp.sweeps = opt.relax_iterations;
+    rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
+  }
+  rep.t_relax = relax_seconds + t.seconds();
+  rep.validity = validate_sphere_embedding(S, mesh.F, opt.exec);
+  require_valid(rep.validity, "the relaxation");
+  return "";
+}
+
 }  // namespace
 
 void embed_tetrahedron(const std::vector<Tri>& F, std::vector<Vec3>& S) {
@@ -171,111 +281,26 @@ SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
   }
   rep.t_simplify = t.seconds();
 
-  // 3.3.1/3.3.2, or the guaranteed tetrahedron.
-  const bool flattened = !opt.force_tetrahedron && flatten_coarse(s, opt, S, rep);
-  if (flattened) {
-    rep.path = "paper";
-  } else {
-    rep.path = "tetrahedron fallback";
-    if (opt.force_tetrahedron) rep.path_reason = "forced by option";
-    SimplifyOptions tet = opt.simplify;
-    tet.use_error_rule = false;
-    tet.target_vertices = 4;
-    tet.min_vertices = 4;
-    t.reset();
-    simplify_further(s, tet);
-    rep.t_simplify += t.seconds();
-    if (s.vertices != 4)
-      throw Error("sphere map: simplification stopped at " + std::to_string(s.vertices) +
-                  " vertices, not a tetrahedron (" + to_string(s.stop) + ")");
-    embed_tetrahedron(s.F, S);
-  }
-  rep.coarse_vertices = s.vertices;
-  {
-    std::vector<Vec3> Sc;
-    std::vector<int32_t> to_input;
-    const TriMesh coarse = compact(s, to_input);
-    for (int32_t v : to_input) Sc.push_back(S[v]);
-    rep.coarse_validity = validate_sphere_embedding(Sc, coarse.F, opt.exec);
-    require_valid(rep.coarse_validity, "the coarse embedding");
+  // 3.3.1/3.3.2, or the guaranteed tetrahedron: when the flattening fails, or when a split from the
+  // flattened coarse mesh finds no valid position (the record is then simplified on to 4 vertices).
+  bool flattened = !opt.force_tetrahedron && flatten_coarse(s, opt, S, rep);
+  if (opt.force_tetrahedron) rep.path_reason = "forced by option";
+  for (;;) {
+    if (flattened) {
+      rep.path = "paper";
+    } else {
+      rep.path = "tetrahedron fallback";
+      to_tetrahedron(s, opt, S, rep);
+    }
+    rep.coarse_vertices = s.vertices;
+    check_coarse(s, S, opt, rep);
+    const std::string failed = split_to_full(mesh, s, opt, S, rep);
+    if (failed.empty()) break;
+    if (!flattened) throw Error("sphere map: " + failed);
+    rep.path_reason += "the splits from the flattened mesh failed: " + failed + "; ";
+    flattened = false;
   }
 
-  // 3.3.3: vertex splits, newest collapse first; relaxation each time the vertex count grows by relax_growth.
-  t.reset();
-  SplitMesh m = make_split_mesh(s.F, nv, mesh.F.size());
-  const CollapseRecord& rec = s.record;
-  SplitScratch scratch;
-  std::vector<int32_t> local, local_offset, local_nbr;
-  RelaxGraph g;
-  std::vector<int32_t> row_of(nv);
-  RelaxParams rp;
-  rp.sweeps = opt.relax_sweeps;
-  rp.target = opt.relax_target;
-  rp.V3 = &mesh.V;
-  int64_t alive = s.vertices, relaxed_at = s.vertices;
-  double relax_seconds = 0.0;
-  // Sweeps at a level: at least relax_sweeps, more on small meshes (relax_budget moves per level), where
-  // a sweep is cheap and a few sweeps only reach a few rings.
-  auto level_relax = [&] {
-    Timer tr;
-    build_graph(m, g, row_of);
-    rp.sweeps = static_cast<int32_t>(std::clamp<int64_t>(opt.relax_budget / alive, opt.relax_sweeps, 1000));
-    rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
-    relaxed_at = alive;
-    relax_seconds += tr.seconds();
-  };
-  if (opt.relax) level_relax();
-  for (size_t i = rec.size(); i-- > 0;) {
-    const int32_t r = rec.removed[i], k = rec.kept[i];
-    const int32_t* y = &rec.ring[rec.ring_offset[i] + 1];
-    const int32_t j = rec.ring_offset[i + 1] - rec.ring_offset[i] - 1;
-    Vec3 pos;
-    const SplitPlacement how = place_split_vertex(S, k, y, j, scratch, pos);
-    if (how == SplitPlacement::Kernel) ++rep.kernel_splits;
-    if (how == SplitPlacement::Bisector) ++rep.bisector_splits;
-    if (how == SplitPlacement::None) {
-      if (!repair_and_place(S, m, k, y, j, scratch, pos)) {
-        double near = 1e300, far = 0.0;
-        for (int32_t q = 0; q < j; ++q) {
-          near = std::min(near, (S[y[q]] - S[k]).norm());
-          far = std::max(far, (S[y[q]] - S[k]).norm());
-        }
-        throw Error("sphere map: vertex split " + std::to_string(rec.size() - i) + " of " +
-                    std::to_string(rec.size()) + " (vertex " + std::to_string(r) + " from " +
-                    std::to_string(k) + ", ring of " + std::to_string(j) + ", ring distances " +
-                    fmt(near) + " .. " + fmt(far) +
-                    "): no valid position, even after local repair");
-      }
-      ++rep.repaired_splits;
-    }
-    S[r] = pos;
-    split_vertex(m, r, k, y, j);
-    if (how != SplitPlacement::Grid) {  // a cramped star: heal the neighbourhood before it cascades
-      local.assign({r, k});
-      relax_around(S, m, local, 1, 3, local_offset, local_nbr);
-    } else if (opt.relax && opt.split_relax_rounds > 0) {
-      local.assign({r, k});
-      split_mesh_rings(m, local, local_offset, local_nbr);
-      for (int32_t round = 0; round < opt.split_relax_rounds; ++round)
-        for (int q = 0; q < 2; ++q)
-          relax_vertex(S, local[q], &local_nbr[local_offset[q]], local_offset[q + 1] - local_offset[q], rp);
-    }
-    ++rep.splits;
-    if (opt.relax && double(++alive) >= opt.relax_growth * double(relaxed_at) && i > 0) level_relax();
-  }
-  rep.t_splits = t.seconds() - relax_seconds;
-  rep.split_validity = validate_sphere_embedding(S, mesh.F, opt.exec);
-  require_valid(rep.split_validity, "the vertex splits");
-
-  t.reset();
-  if (opt.relax) {
-    build_graph(m, g, row_of);
-    rp.sweeps = opt.relax_iterations;
-    rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
-  }
-  rep.t_relax = relax_seconds + t.seconds();
-  rep.validity = validate_sphere_embedding(S, mesh.F, opt.exec);
-  require_valid(rep.validity, "the relaxation");
   rep.distortion = sphere_distortion(mesh.V, S, mesh.F, opt.exec);
   rep.t_total = total.seconds();
   return res;

@@ -333,6 +333,7 @@ nlohmann::json WarpReport::to_json() const {
           {"radius", radius},
           {"degree", degree},
           {"align", {{"applied", align.applied}, {"note", align.note}, {"angle", align.angle},
+                     {"moebius", {align.moebius[0], align.moebius[1], align.moebius[2]}}, {"zoom", align.zoom},
                      {"rms_before", align.rms_before}, {"rms_after", align.rms_after}, {"rotation", rot}}},
           {"source", source.to_json()},
           {"target", target.to_json()},
@@ -355,6 +356,8 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
     throw InputError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
   if (opt.finishing_rounds < 0 || opt.finishing_rounds > 1000)
     throw InputError("warp: finishing_rounds must be in 0..1000, got " + std::to_string(opt.finishing_rounds));
+  if (!(opt.max_moebius >= 0.0 && opt.max_moebius <= 0.95))
+    throw InputError("warp: max_moebius must be in [0, 0.95], got " + std::to_string(opt.max_moebius));
   if (opt.max_retries < 0 || opt.max_retries > 20)
     throw InputError("warp: max_retries must be in 0..20, got " + std::to_string(opt.max_retries));
   const size_t n = pairs.size();
@@ -379,7 +382,7 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
   rep.radius = opt.radius;
   rep.degree = opt.degree;
   if (opt.align)
-    rep.align = align_embeddings(S_src, F_src, S_tgt, pairs, opt.exec);
+    rep.align = align_embeddings(S_src, F_src, S_tgt, pairs, opt.max_moebius, opt.exec);
   else
     rep.align.note = "alignment disabled";
 

@@ -1,7 +1,7 @@
 // Paper 3.4: mesh warping of both spherical embeddings so that every feature pair meets at one point.
-// Entry point warp_embeddings(): (1) unless opt.align is false, rotates the source sphere onto the target
-// by the pairs (Kabsch, engine/warp/align.hpp); (2) fixes each pair's goal m = snap_to_sphere(s + t),
-// the normalized midpoint (the paper's "middle position"); (3) in K = opt.steps steps, moves the
+// Entry point warp_embeddings(): (1) unless opt.align is false, maps the source sphere onto the target
+// by the pairs (Kabsch rotation and a Moebius zoom, engine/warp/align.hpp); (2) fixes each pair's goal
+// m = snap_to_sphere(s + t), the normalized midpoint (the paper's "middle position"); (3) in K = opt.steps steps, moves the
 // controls of each mesh the fraction 1/(steps left) of their remaining great-circle arc toward m, fits
 // the RBF field of eq. (2)-(5) to these control displacements (engine/warp/rbf_fit.hpp), displaces every
 // vertex by it and projects back onto the sphere (kernels/rbf.hpp); (4) snaps each pair to m exactly.
@@ -47,7 +47,9 @@ struct WarpOptions {
   int32_t finishing_rounds = 100; // extra steps to bring controls still short of m onto it
   double max_held_fraction = 0.001;  // local repair of a folded step: at most this share of the vertices
                                      // (and at least 64) held back (0: never repair, always halve)
-  bool align = true;         // Kabsch rotation of the source sphere first
+  bool align = true;         // conformal alignment of the source sphere first (Kabsch rotation and,
+                             // with >= 4 pairs, a Moebius zoom; engine/warp/align.hpp)
+  double max_moebius = 0.6;  // |a| of the zoom at most: expansion (1 + |a|) / (1 - |a|) = 4 (0: rotation only)
   bool strict = false;       // throw when a pair cannot reach its goal; otherwise the embeddings stay
                              // valid, the pair is left apart (final_residual) and a warning says so
   Exec exec;
