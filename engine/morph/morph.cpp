@@ -239,7 +239,10 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     // gets them all.
     auto sides = [&](const TriMesh& input, const TriMesh& mesh, const char* name, bool exact) {
       HausdorffOptions ho = h;
-      if (exact) ho.samples = std::max<int64_t>(1, h.samples / 10);
+      if (exact) {  // the input's vertices are the mesh's own too: only area samples are measured
+        ho.samples = std::max<int64_t>(1, h.samples / 10);
+        ho.a_on_b = true;
+      }
       const HausdorffDistance d = hausdorff(input, mesh, ho, exec);
       const double diag = bbox_diagonal(input.V);
       auto at = [](const Vec3& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); };

@@ -43,7 +43,9 @@ struct WarpOptions {
   int32_t steps = 20;        // K, the paper's 10..100; 10, 20 and 50 gave the same distortion (< 1%)
                              // on the measurement above: 20 leaves a margin before fold-overs
   int32_t degree = 1;        // polynomial P of eq. (2): 1 = a0 + A p (the paper's), 0 = a0
-  int32_t max_retries = 3;   // step halvings per mesh before the vertex-by-vertex path takes over
+  int32_t max_retries = 2;   // step halvings per mesh before the vertex-by-vertex path takes over
+                             // (cow <-> horse: 3 gave 160 steps and 1.2-1.4 s of warp, 2 gives 80
+                             // and 0.6-0.7 s at the same accuracy; 0 and 1 grew the metamesh)
   int32_t finishing_rounds = 100; // extra steps to bring controls still short of m onto it
   double max_held_fraction = 0.001;  // local repair of a folded step: at most this share of the vertices
                                      // (and at least 64) held back (0: never repair, always halve)
