@@ -28,6 +28,10 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
   sub.add_option("--steps", a.opt.warp.steps, "RBF warp steps K (paper: 10-100)")->capture_default_str();
   sub.add_option("--radius", a.opt.warp.radius, "RBF support radius (chord length on the unit sphere)")
       ->capture_default_str();
+  sub.add_option("--warp-relax", a.opt.warp_relax_sweeps,
+                 "relaxation sweeps of both warped embeddings, features pinned (0: none)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   sub.add_option("--coarse", a.opt.sphere.max_coarse, "largest coarse mesh handed to curvature flattening")
       ->capture_default_str();
   sub.add_flag("--no-relax", [&a](int64_t) { a.opt.sphere.relax = false; }, "skip the spherical relaxation");

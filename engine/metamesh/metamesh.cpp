@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <cstdio>
+#include <cstdlib>
 
 #include "engine/check/closest_point.hpp"
 #include "engine/core/error.hpp"
@@ -162,6 +164,7 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
     r.faces_over_tolerance = static_cast<int64_t>(over.size());
     r.max_face_error = worst / diag;
     r.seconds_error += t.seconds();
+    if (getenv("MMDBG")) fprintf(stderr, "round %d: faces %zu over %zu worst %g\n", round, M.F.size(), over.size(), worst / diag);
     if (over.empty() || round == opt.error_rounds) break;
     t.reset();
     const size_t old_nv = M.S.size();

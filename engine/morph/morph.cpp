@@ -17,6 +17,7 @@
 #include "engine/morph/staging_dir.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/warp/features.hpp"
+#include "engine/warp/relax_pinned.hpp"
 
 namespace mm {
 namespace {
@@ -176,6 +177,12 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   stage("warp");
   t.reset();
   c.warp = warp_embeddings(src.sphere.S, src.in.mesh.F, tgt.sphere.S, tgt.in.mesh.F, c.pairs, warp_opt);
+  both([&](Side& s) {
+    std::vector<int32_t> pinned;
+    for (const FeaturePair& p : c.pairs) pinned.push_back(&s == &src ? p.source : p.target);
+    (&s == &src ? c.relax_moves_src : c.relax_moves_tgt) =
+        relax_pinned(s.sphere.S, s.in.mesh.V, s.in.mesh.F, pinned, opt.warp_relax_sweeps, exec);
+  });
   c.t_warp = t.seconds();
   c.warped_src = validate_sphere_embedding(src.sphere.S, src.in.mesh.F, exec);
   c.warped_tgt = validate_sphere_embedding(tgt.sphere.S, tgt.in.mesh.F, exec);
@@ -288,6 +295,8 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"threads", exec.threads}}},
       {"features", {{"pairs", c.pairs.size()}, {"warnings", c.feature_warnings}, {"max_residual", c.residual}}},
       {"warp", c.warp.to_json()},
+      {"warp_relax", {{"sweeps", opt.warp_relax_sweeps}, {"moves_source", c.relax_moves_src},
+                      {"moves_target", c.relax_moves_tgt}}},
       {"warped_validity",
        {{"source", c.warped_src.summary()}, {"target", c.warped_tgt.summary()}}},
       {"morph",

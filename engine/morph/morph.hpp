@@ -38,6 +38,8 @@ struct MorphOptions {
   Interpolation interpolation = Interpolation::Pose;
   SphereOptions sphere;
   WarpOptions warp;
+  // Sweeps of area-target relaxation of both warped embeddings, features pinned (engine/warp/relax_pinned.hpp).
+  int32_t warp_relax_sweeps = 10;
   MetameshOptions metamesh;
   int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
   Exec exec;                       // overrides the exec of every stage
@@ -62,6 +64,7 @@ struct MorphComputation {
   std::vector<FeaturePair> pairs;
   std::vector<std::string> feature_warnings;
   WarpReport warp;
+  int64_t relax_moves_src = 0, relax_moves_tgt = 0;  // accepted moves of the relaxation after the warp
   SphereValidity warped_src, warped_tgt;
   double residual = 0.0;  // largest sphere distance of a feature pair after the warp
   TriMesh start;
