@@ -177,10 +177,14 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   stage("warp");
   t.reset();
   c.warp = warp_embeddings(src.sphere.S, src.in.mesh.F, tgt.sphere.S, tgt.in.mesh.F, c.pairs, warp_opt);
+  // Only a side whose warp went vertex by vertex or held vertices back has crushed faces to relax.
   both([&](Side& s) {
+    const bool is_src = &s == &src;
+    const MeshWarpReport& w = is_src ? c.warp.source : c.warp.target;
+    if (w.vertex_steps == 0 && w.repaired_steps == 0) return;
     std::vector<int32_t> pinned;
-    for (const FeaturePair& p : c.pairs) pinned.push_back(&s == &src ? p.source : p.target);
-    (&s == &src ? c.relax_moves_src : c.relax_moves_tgt) =
+    for (const FeaturePair& p : c.pairs) pinned.push_back(is_src ? p.source : p.target);
+    (is_src ? c.relax_moves_src : c.relax_moves_tgt) =
         relax_pinned(s.sphere.S, s.in.mesh.V, s.in.mesh.F, pinned, opt.warp_relax_sweeps, exec);
   });
   c.t_warp = t.seconds();

@@ -38,7 +38,8 @@ struct MorphOptions {
   Interpolation interpolation = Interpolation::Pose;
   SphereOptions sphere;
   WarpOptions warp;
-  // Sweeps of area-target relaxation of both warped embeddings, features pinned (engine/warp/relax_pinned.hpp).
+  // Sweeps of area-target relaxation of each warped embedding whose warp went vertex by vertex or held
+  // vertices back, features pinned (engine/warp/relax_pinned.hpp).
   int32_t warp_relax_sweeps = 10;
   MetameshOptions metamesh;
   int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
