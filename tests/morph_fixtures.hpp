@@ -5,16 +5,28 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
 
 namespace mm::test {
 
+// A fresh folder under the system's temporary folder, removed when the test program exits.
 inline std::filesystem::path temp_dir(const std::string& name) {
+  struct Cleanup {
+    std::vector<std::filesystem::path> dirs;
+    ~Cleanup() {
+      std::error_code ec;
+      for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+    }
+  };
+  static Cleanup cleanup;
   const auto d = std::filesystem::temp_directory_path() / ("mm-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
+  cleanup.dirs.push_back(d);
   return d;
 }
 

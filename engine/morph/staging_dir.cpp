@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <string>
 #include <system_error>
 
 #include "engine/core/error.hpp"
@@ -10,14 +11,25 @@
 namespace mm {
 namespace fs = std::filesystem;
 
+namespace {
+
+// parent/.NAME<suffix>, built piecewise: GCC 12 warns (-Wrestrict, a false positive) on "." + string.
+fs::path hidden_sibling(const fs::path& p, const std::string& suffix) {
+  std::string name = ".";
+  name += p.filename().string();
+  name += suffix;
+  return p.parent_path() / name;
+}
+
+}  // namespace
+
 StagingDir::StagingDir(const fs::path& final_path) : final_(fs::absolute(final_path)) {
   static std::atomic<int> counter{0};
   const fs::path parent = final_.parent_path();
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw Error(parent.string() + ": cannot create folder: " + ec.message());
-  tmp_ = parent / ("." + final_.filename().string() + ".tmp-" + std::to_string(getpid()) + "-" +
-                   std::to_string(counter++));
+  tmp_ = hidden_sibling(final_, ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
   fs::remove_all(tmp_, ec);
   fs::create_directories(tmp_, ec);
   if (ec) throw Error(tmp_.string() + ": cannot create folder: " + ec.message());
@@ -34,7 +46,7 @@ void StagingDir::commit() {
   std::error_code ec;
   fs::path old;
   if (fs::exists(final_)) {
-    old = final_.parent_path() / ("." + final_.filename().string() + ".old-" + std::to_string(getpid()));
+    old = hidden_sibling(final_, ".old-" + std::to_string(getpid()));
     fs::remove_all(old, ec);
     fs::rename(final_, old, ec);
     if (ec) throw Error(final_.string() + ": cannot replace the previous output: " + ec.message());
