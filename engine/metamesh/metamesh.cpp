@@ -19,14 +19,22 @@ namespace mm {
 namespace {
 
 // err[f], the source-side error of face f at t = 0, the larger of: the distance from a source vertex
-// located in f to f's triangle (a cut tip), and the distance between the source surface and f's triangle
-// at 7 points of f (centroid, edge midpoints, inner points; a face bridging a valley): the distance from the surface point that
-// eq. (6) gives there to f's triangle (a point slid along the surface is no error).
+// located in f to f's triangle (a cut tip), and, at 7 points of f (centroid, edge midpoints, inner
+// points), the distance between the point of f's triangle there (the same barycentric weights of its
+// corners) and the source surface point that eq. (6) gives for it: an upper bound of that triangle
+// point's distance to the source, so the sampled Hausdorff distance follows the tolerance (measured on
+// the six shared pairs: 0.9-1.1x it). The distance from eq. (6)'s point to the whole triangle, used
+// before, let a point slide along the surface for free and missed long faces cutting through a leg
+// (cow -> horse: 1.65% Hausdorff at a tolerance of 0.3%).
 void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const std::vector<Vec3>& V,
                  const std::vector<int32_t>& loc, const SphereLocator& source_locator, const TriMesh& source3d,
                  const std::vector<int32_t>& todo, const Exec& exec, std::vector<Vec3>& probes,
                  std::vector<double>& probe_err, std::vector<double>& err) {
   constexpr int kProbes = 7;
+  // Barycentric weights of the probes, in the order of on_sphere below.
+  static constexpr double kWeights[kProbes][3] = {{1 / 3., 1 / 3., 1 / 3.}, {.5, .5, 0}, {0, .5, .5}, {.5, 0, .5},
+                                                  {4 / 6., 1 / 6., 1 / 6.}, {1 / 6., 4 / 6., 1 / 6.},
+                                                  {1 / 6., 1 / 6., 4 / 6.}};
   constexpr size_t kBlock = 1 << 17;  // faces probed at once: bounds the probe buffers (memory)
   probe_err.resize(M.F.size(), 0.0);
   std::vector<int32_t> block;
@@ -50,7 +58,10 @@ void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const 
       const Tri& t = M.F[block[j]];
       const Vec3 &a = M.source_pos[t[0]], &b = M.source_pos[t[1]], &c = M.source_pos[t[2]];
       double e2 = 0.0;
-      for (int i = 0; i < kProbes; ++i) e2 = std::max(e2, point_triangle_distance2(surface[kProbes * j + i], a, b, c));
+      for (int i = 0; i < kProbes; ++i) {
+        const double* w = kWeights[i];
+        e2 = std::max(e2, (w[0] * a + w[1] * b + w[2] * c - surface[kProbes * j + i]).squaredNorm());
+      }
       probe_err[block[j]] = e2;
     }
   };

@@ -21,9 +21,11 @@ namespace mm {
 struct MetameshOptions {
   int32_t max_depth = 40;  // refinement levels at most (a level halves the edges of the split faces)
   // Beyond the paper: after the separation, faces whose triangle at t = 0 is farther than source_tolerance *
-  // (source bbox diagonal) from the source surface (probed at the centroid and edge midpoints through
-  // eq. (6)) or from a source vertex they hold are split again, up to error_rounds levels. 0 disables it.
-  double source_tolerance = 0.002;
+  // (source bbox diagonal) from the source surface (probed at 7 points through eq. (6): the distance of
+  // each triangle point to its eq. (6) surface point, an upper bound) or from a source vertex they hold
+  // are split again, up to error_rounds levels. 0 disables it. 0.006 keeps the sampled Hausdorff distance
+  // of the six shared pairs at 0.54-0.65% of the diagonal (limit 1%).
+  double source_tolerance = 0.006;
   int32_t error_rounds = 8;
   Exec exec;
 };

@@ -299,10 +299,10 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
           relax_around(S, m, {ctrl[k]}, 4);
           drag_control(S, m, ctrl[k], goal[k], 1000, rep.relax_moves);
         }
-    const SphereValidity after = validate_sphere_embedding(S, F, opt.exec);
-    if (!after.ok())  // cannot happen (every move kept its star positive); checked at the boundary
-      throw Error(std::string("warp: the ") + side + " embedding became invalid in a finishing round: " +
-                  after.summary());
+    // Signs only (cannot fail: every move kept its star positive); the whole validity, the degree
+    // included, is checked once at the end of the warp.
+    if (!all_faces_positive(S, F, opt.exec))
+      throw Error(std::string("warp: the ") + side + " embedding has a non-positive face after a finishing round");
   }
 }
 
