@@ -3,7 +3,8 @@
 // vertex-by-vertex steps leave a few vertices behind and crush the faces between them (cow <-> horse:
 // areas down to e^-13 of their share); the metamesh then needs many error-driven levels there.
 // Measured on cow -> horse: 10 sweeps take the warped horse's area |log| mean from 0.97 to 0.83, its
-// minimum from -13.4 to -8.1, the metamesh from 182k to 148k vertices and the morph from 2.9 s to 2.5 s.
+// minimum from -13.4 to -8.1, the metamesh from 182k to 148k vertices and the morph from 2.9 s to 2.5 s
+// (with the face-error estimate of that time, engine/metamesh/metamesh.cpp).
 // Invariant: a valid embedding stays valid (every move keeps its faces positive under the exact
 // predicate), pinned vertices do not move, and the result does not depend on the thread count.
 #pragma once
