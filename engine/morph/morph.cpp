@@ -249,6 +249,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     // the source and target topologies) is checked with a tenth of the samples; the approximated end
     // gets them all.
     auto sides = [&](const TriMesh& input, const TriMesh& mesh, const char* name, bool exact) {
+      nlohmann::json errors = nlohmann::json::object();
       HausdorffOptions ho = h;
       if (exact) {  // the input's vertices are the mesh's own too: only area samples are measured
         ho.samples = std::max<int64_t>(1, h.samples / 10);
@@ -264,9 +265,15 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
                                               {"morph_to_input_worst_at", at(d.b_to_a.worst)},
                                               {"mean", d.mean / diag},
                                               {"samples", ho.samples}};
+      return errors;
     };
-    sides(src.in.mesh, start, "source", opt.topology == Topology::Source);
-    sides(tgt.in.mesh, end_mesh, "target", opt.topology != Topology::Source);
+    // The two sides side by side: their serial parts (BVH and KD-tree builds) overlap.
+    nlohmann::json source_errors, target_errors;
+    mm::parallel_invoke(
+        exec.serial, [&] { source_errors = sides(src.in.mesh, start, "source", opt.topology == Topology::Source); },
+        [&] { target_errors = sides(tgt.in.mesh, end_mesh, "target", opt.topology != Topology::Source); });
+    errors.update(source_errors);
+    errors.update(target_errors);
     t_error = te.seconds();
   };
   StagingDir out(out_dir);
