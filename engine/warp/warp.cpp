@@ -27,40 +27,52 @@ Vec3 slerp(const Vec3& a, const Vec3& b, double t) {
   return snap_to_sphere((std::sin((1.0 - t) * theta) * a + std::sin(t * theta) * b) / std::sin(theta));
 }
 
-// Local repair of a folded step: every vertex (not a control) of a non-positive face keeps its position
-// of before the step, repeated until no face is non-positive. Fails (false) when more than `limit`
-// vertices would be held or a bad face has no vertex left to hold. Serial, in face order: deterministic.
-bool hold_folded(const std::vector<Vec3>& S, std::vector<Vec3>& next, const std::vector<Tri>& F,
-                 const std::vector<uint8_t>& is_ctrl, std::vector<uint8_t>& held, int64_t limit, int64_t& count) {
-  held.assign(S.size(), 0);
-  count = 0;
-  for (bool bad = true; bad;) {
-    bad = false;
-    bool changed = false;
-    for (const Tri& t : F) {
-      if (orient_sphere(next[t[0]], next[t[1]], next[t[2]]) > 0) continue;
-      bad = true;
-      for (int32_t v : t)
-        if (!is_ctrl[v] && !held[v]) {
-          held[v] = 1;
-          next[v] = S[v];
-          changed = true;
-          ++count;
-        }
-    }
-    if (bad && (!changed || count > limit)) return false;
-  }
-  return true;
-}
-
 // Vertex-face rings and scratch of one mesh, built once per warp.
 struct MeshRings {
   VertexRings R;
   RelaxGraph g;                    // the same rings with a colouring, for apply_by_vertex
   std::vector<uint8_t> shortfall;  // apply_by_vertex scratch
   std::vector<uint8_t> is_ctrl;
-  std::vector<int32_t> verts, mark;
+  std::vector<int32_t> verts, mark, queue;
 };
+
+// Local repair of a folded step: every vertex (not a control) of a non-positive face keeps its position
+// of before the step, and the faces around each vertex so held are checked again (a queue seeded by the
+// bad faces in face order: serial, deterministic). Every face is checked after each change of one of its
+// corners, so on success all faces are positive. Fails (false) when more than `limit` vertices would be
+// held or a bad face has no vertex left to hold.
+bool hold_folded(const std::vector<Vec3>& S, std::vector<Vec3>& next, const std::vector<Tri>& F,
+                 const VertexRings& R, const std::vector<uint8_t>& is_ctrl, std::vector<uint8_t>& held,
+                 std::vector<int32_t>& queue, int64_t limit, int64_t& count) {
+  held.assign(S.size(), 0);
+  queue.clear();
+  count = 0;
+  auto hold = [&](int32_t a, int32_t b, int32_t c) {  // a bad face; false if none of it could be held
+    bool changed = false;
+    for (int32_t v : {a, b, c})
+      if (!is_ctrl[v] && !held[v]) {
+        held[v] = 1;
+        next[v] = S[v];
+        queue.push_back(v);
+        ++count;
+        changed = true;
+      }
+    return changed;
+  };
+  for (const Tri& t : F)
+    if (orient_sphere(next[t[0]], next[t[1]], next[t[2]]) <= 0 && (!hold(t[0], t[1], t[2]) || count > limit))
+      return false;
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const int32_t v = queue[q];
+    const int32_t* ring = R.nbr.data() + R.offset[v];
+    const int32_t d = R.degree(v);
+    for (int32_t i = 0; i < d; ++i) {
+      const int32_t a = ring[i], b = ring[i + 1 == d ? 0 : i + 1];
+      if (orient_sphere(next[v], next[a], next[b]) <= 0 && (!hold(v, a, b) || count > limit)) return false;
+    }
+  }
+  return true;
+}
 
 // True if every face incident to v stays strictly positive with v at x (exact predicate).
 bool star_positive(const std::vector<Vec3>& S, const VertexRings& R, int32_t v, const Vec3& x) {
@@ -195,7 +207,7 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
   // degree included, is checked once at the end of the warp.
   bool ok = all_faces_positive(next, F, opt.exec);
   int64_t count = 0;
-  if (!ok && hold_limit > 0 && hold_folded(S, next, F, m.is_ctrl, held, hold_limit, count)) {
+  if (!ok && hold_limit > 0 && hold_folded(S, next, F, m.R, m.is_ctrl, held, m.queue, hold_limit, count)) {
     ok = all_faces_positive(next, F, opt.exec);
     if (ok) {
       ++rep.repaired_steps;
@@ -204,6 +216,12 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
   }
   if (ok) {
     S.swap(next);
+    if (count > 0) {  // the held vertices go on vertex by vertex toward their proposal (next: scratch)
+      rbf_displace(field, S, next, opt.exec);
+      for (size_t v = 0; v < S.size(); ++v)
+        if (!held[v]) next[v] = S[v];
+      rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, opt.exec);
+    }
   } else if (may_halve) {
     return false;
   } else {

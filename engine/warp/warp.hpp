@@ -8,8 +8,10 @@
 //
 // Invariant: after every accepted step, and at the end, both embeddings are valid
 // (validate_sphere_embedding, exact predicates), by construction. A step whose whole proposal folds over
-// is first repaired when the fold is small: the vertices (not controls) of the non-positive faces keep
-// their positions of before the step, as long as at most max(64, opt.max_held_fraction |V|) are held.
+// is first repaired when the fold is local: the vertices (not controls) of the non-positive faces keep
+// their positions of before the step (and so on for the faces around them), as long as at most
+// max(64, opt.max_held_fraction |V|) are held; the rest moves at once, and the held vertices then go
+// vertex by vertex (as below) toward their proposal.
 // Otherwise it is reverted and halved (the steps left double), at most opt.max_retries times per mesh.
 // Past that, the proposal is applied vertex by vertex (serial, vertex order, 3 passes; full move, else
 // 1/2, else 1/4): a single-vertex move whose incident faces all stay strictly positive keeps a valid
@@ -47,8 +49,10 @@ struct WarpOptions {
                              // (cow <-> horse: 3 gave 160 steps and 1.2-1.4 s of warp, 2 gives 80
                              // and 0.6-0.7 s at the same accuracy; 0 and 1 grew the metamesh)
   int32_t finishing_rounds = 100; // extra steps to bring controls still short of m onto it
-  double max_held_fraction = 0.001;  // local repair of a folded step: at most this share of the vertices
-                                     // (and at least 64) held back (0: never repair, always halve)
+  double max_held_fraction = 0.05;   // local repair of a folded step: at most this share of the vertices
+                                     // (and at least 64) held back (0: never repair, always halve).
+                                     // cow <-> horse: 0.001 left 70-80 steps to the whole vertex-by-vertex
+                                     // path, 0.05 leaves 0-14 (warp 0.5-0.7 s -> 0.3-0.5 s)
   bool align = true;         // conformal alignment of the source sphere first (Kabsch rotation and,
                              // with >= 4 pairs, a Moebius zoom; engine/warp/align.hpp)
   double max_moebius = 0.6;  // |a| of the zoom at most: expansion (1 + |a|) / (1 - |a|) = 4 (0: rotation only)
