@@ -36,13 +36,14 @@ struct MeshRings {
   std::vector<int32_t> verts, mark, queue;
 };
 
-// Local repair of a folded step: every vertex (not a control) of a non-positive face keeps its position
-// of before the step, and the faces around each vertex so held are checked again (a queue seeded by the
-// bad faces in face order: serial, deterministic). Every face is checked after each change of one of its
+// Local repair of a folded step: every vertex of a non-positive face keeps its position of before the
+// step (a control too: the next step aims again from where it is; holding only the others cascaded
+// where a control's own star folds), and the faces around each vertex so held are checked again (a
+// queue seeded by the bad faces in face order: serial, deterministic). Every face is checked after each change of one of its
 // corners, so on success all faces are positive. Fails (false) when more than `limit` vertices would be
 // held or a bad face has no vertex left to hold.
 bool hold_folded(const std::vector<Vec3>& S, std::vector<Vec3>& next, const std::vector<Tri>& F,
-                 const VertexRings& R, const std::vector<uint8_t>& is_ctrl, std::vector<uint8_t>& held,
+                 const VertexRings& R, std::vector<uint8_t>& held,
                  std::vector<int32_t>& queue, int64_t limit, int64_t& count) {
   held.assign(S.size(), 0);
   queue.clear();
@@ -50,7 +51,7 @@ bool hold_folded(const std::vector<Vec3>& S, std::vector<Vec3>& next, const std:
   auto hold = [&](int32_t a, int32_t b, int32_t c) {  // a bad face; false if none of it could be held
     bool changed = false;
     for (int32_t v : {a, b, c})
-      if (!is_ctrl[v] && !held[v]) {
+      if (!held[v]) {
         held[v] = 1;
         next[v] = S[v];
         queue.push_back(v);
@@ -207,7 +208,7 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
   // degree included, is checked once at the end of the warp.
   bool ok = all_faces_positive(next, F, opt.exec);
   int64_t count = 0;
-  if (!ok && hold_limit > 0 && hold_folded(S, next, F, m.R, m.is_ctrl, held, m.queue, hold_limit, count)) {
+  if (!ok && hold_limit > 0 && hold_folded(S, next, F, m.R, held, m.queue, hold_limit, count)) {
     ok = all_faces_positive(next, F, opt.exec);
     if (ok) {
       ++rep.repaired_steps;
@@ -218,6 +219,7 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
     S.swap(next);
     if (count > 0) {  // the held vertices go on vertex by vertex toward their proposal (next: scratch)
       rbf_displace(field, S, next, opt.exec);
+      for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
       for (size_t v = 0; v < S.size(); ++v)
         if (!held[v]) next[v] = S[v];
       rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, opt.exec);

@@ -8,7 +8,7 @@
 //
 // Invariant: after every accepted step, and at the end, both embeddings are valid
 // (validate_sphere_embedding, exact predicates), by construction. A step whose whole proposal folds over
-// is first repaired when the fold is local: the vertices (not controls) of the non-positive faces keep
+// is first repaired when the fold is local: the vertices (controls too) of the non-positive faces keep
 // their positions of before the step (and so on for the faces around them), as long as at most
 // max(64, opt.max_held_fraction |V|) are held; the rest moves at once, and the held vertices then go
 // vertex by vertex (as below) toward their proposal.
