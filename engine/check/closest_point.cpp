@@ -116,13 +116,14 @@ double point_triangle_distance2(const Vec3& p, const Vec3& a, const Vec3& b, con
   return (x - p).squaredNorm();
 }
 
-ClosestPointBvh::ClosestPointBvh(const std::vector<Vec3>& V, const std::vector<Tri>& F) : V_(&V), F_(&F) {
+ClosestPointBvh::ClosestPointBvh(const std::vector<Vec3>& V, const std::vector<Tri>& F, bool fast_build)
+    : V_(&V), F_(&F) {
   RTCDevice device = rtcNewDevice(nullptr);
   if (!device) throw Error("closest-point BVH: cannot create an Embree device");
   device_ = device;
   RTCScene scene = rtcNewScene(device);
   scene_ = scene;
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneBuildQuality(scene, fast_build ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_HIGH);
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(F.size()));
   rtcSetGeometryUserData(geom, this);

@@ -26,7 +26,9 @@ struct ClosestHit {
 // A BVH over (V, F) for closest-point queries. The mesh must outlive it. Queries are thread-safe.
 class ClosestPointBvh {
  public:
-  ClosestPointBvh(const std::vector<Vec3>& V, const std::vector<Tri>& F);
+  // fast_build: Embree's low-quality (Morton) build instead of the SAH one, for fewer queries than faces
+  // (the tree only prunes: results are the same).
+  ClosestPointBvh(const std::vector<Vec3>& V, const std::vector<Tri>& F, bool fast_build = false);
   ~ClosestPointBvh();
   ClosestPointBvh(const ClosestPointBvh&) = delete;
   ClosestPointBvh& operator=(const ClosestPointBvh&) = delete;

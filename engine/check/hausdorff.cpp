@@ -74,13 +74,13 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
   }
   pts.samples = total > 0 ? opt.samples : 0;
 
-  const ClosestPointBvh bvh(B.V, B.F);
+  const int64_t count = pts.samples + (opt.a_on_b ? 0 : A.num_vertices());
+  const ClosestPointBvh bvh(B.V, B.F, count < static_cast<int64_t>(B.F.size()));  // fewer queries: fast build
   // Each query starts from an upper bound, the distance to a point on B: with opt.a_on_b the nearest
   // corner of the sample's face, else B's nearest vertex (KD-tree). Without one, a query into a mesh of
   // long overlapping slivers (a metamesh at t = 0) visits thousands of boxes.
   std::unique_ptr<VertexKdTree> tree;
   if (!opt.a_on_b && !B.V.empty()) tree = std::make_unique<VertexKdTree>(B.V);
-  const int64_t count = pts.samples + (opt.a_on_b ? 0 : A.num_vertices());
   std::vector<double> dist(count);
   auto run = [&](int64_t lo, int64_t hi) {
     for (int64_t i = lo; i < hi; ++i) {
