@@ -176,11 +176,16 @@ std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
       out_h[k] = 3 * f + i;
       out_to[k] = F[f][i == 2 ? 0 : i + 1];
     }
-  for (int32_t a = 0; a < nv; ++a)
+  for (int32_t a = 0; a < nv; ++a)  // each edge once, from its smaller end; both halfedges at once
     for (int32_t k = start[a]; k < start[a + 1]; ++k) {
       const int32_t b = out_to[k];
+      if (b < a) continue;
       for (int32_t m = start[b]; m < start[b + 1]; ++m)
-        if (out_to[m] == a) twin[out_h[k]] = out_h[m];
+        if (out_to[m] == a) {
+          twin[out_h[k]] = out_h[m];
+          twin[out_h[m]] = out_h[k];
+          break;
+        }
     }
   for (int32_t h = 0; h < nh; ++h)
     if (twin[h] < 0) throw Error("simplify: the mesh is not closed (halfedge " + std::to_string(h) + ")");
