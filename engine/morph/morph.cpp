@@ -249,7 +249,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     // the source and target topologies) is checked with a tenth of the samples; the approximated end
     // gets them all.
     auto sides = [&](const TriMesh& input, const TriMesh& mesh, const char* name, bool exact) {
-      nlohmann::json errors = nlohmann::json::object();
+      nlohmann::json side = nlohmann::json::object();
       HausdorffOptions ho = h;
       if (exact) {  // the input's vertices are the mesh's own too: only area samples are measured
         ho.samples = std::max<int64_t>(1, h.samples / 10);
@@ -258,14 +258,14 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
       const HausdorffDistance d = hausdorff(input, mesh, ho, exec);
       const double diag = bbox_diagonal(input.V);
       auto at = [](const Vec3& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); };
-      errors[std::string(name) + "_hausdorff_relative"] = d.max / diag;
-      errors[std::string(name) + "_sides"] = {{"input_to_morph", d.a_to_b.max / diag},
-                                              {"input_to_morph_worst_at", at(d.a_to_b.worst)},
-                                              {"morph_to_input", d.b_to_a.max / diag},
-                                              {"morph_to_input_worst_at", at(d.b_to_a.worst)},
-                                              {"mean", d.mean / diag},
-                                              {"samples", ho.samples}};
-      return errors;
+      side[std::string(name) + "_hausdorff_relative"] = d.max / diag;
+      side[std::string(name) + "_sides"] = {{"input_to_morph", d.a_to_b.max / diag},
+                                            {"input_to_morph_worst_at", at(d.a_to_b.worst)},
+                                            {"morph_to_input", d.b_to_a.max / diag},
+                                            {"morph_to_input_worst_at", at(d.b_to_a.worst)},
+                                            {"mean", d.mean / diag},
+                                            {"samples", ho.samples}};
+      return side;
     };
     // The two sides side by side: their serial parts (BVH and KD-tree builds) overlap.
     nlohmann::json source_errors, target_errors;

@@ -1,6 +1,7 @@
 // Paper 3.3: spherical parameterization of a closed genus-0 mesh, valid by construction.
 // Pipeline: simplify (3.2) -> coarse embedding (3.3.1/3.3.2 flattening and projection; when that fails,
-// the guaranteed path: simplify further to a tetrahedron, embedded as a regular tetrahedron) -> the
+// or when a split from the flattened mesh finds no valid position, the guaranteed path: simplify further
+// to a tetrahedron, embedded as a regular tetrahedron) -> the
 // vertex split sequence (3.3.3), every re-inserted vertex placed where its new faces are positive under
 // the exact predicate, and its two vertices relaxed right away -> relaxation of the whole mesh at the
 // coarse level, each time the vertex count grows by relax_growth (more sweeps on small levels, where they

@@ -39,16 +39,16 @@ struct MeshRings {
 // Local repair of a folded step: every vertex of a non-positive face keeps its position of before the
 // step (a control too: the next step aims again from where it is; holding only the others cascaded
 // where a control's own star folds), and the faces around each vertex so held are checked again (a
-// queue seeded by the bad faces in face order: serial, deterministic). Every face is checked after each change of one of its
-// corners, so on success all faces are positive. Fails (false) when more than `limit` vertices would be
-// held or a bad face has no vertex left to hold.
+// queue seeded by the bad faces in face order: serial, deterministic). Every face is checked after each
+// change of one of its corners, so on success all faces are positive. Fails (false) when more than
+// `limit` vertices would be held.
 bool hold_folded(const std::vector<Vec3>& S, std::vector<Vec3>& next, const std::vector<Tri>& F,
                  const VertexRings& R, std::vector<uint8_t>& held,
                  std::vector<int32_t>& queue, int64_t limit, int64_t& count) {
   held.assign(S.size(), 0);
   queue.clear();
   count = 0;
-  auto hold = [&](int32_t a, int32_t b, int32_t c) {  // a bad face; false if none of it could be held
+  auto hold = [&](int32_t a, int32_t b, int32_t c) {  // a bad face; false if all of it was held already
     bool changed = false;
     for (int32_t v : {a, b, c})
       if (!held[v]) {
