@@ -31,7 +31,7 @@ void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const 
                  const std::vector<int32_t>& todo, const Exec& exec, std::vector<Vec3>& probes,
                  std::vector<double>& probe_err, std::vector<double>& err) {
   constexpr int kProbes = 7;
-  // Barycentric weights of the probes, in the order of on_sphere below.
+  // Barycentric weights of the probes: the same for the sphere point and the triangle point.
   static constexpr double kWeights[kProbes][3] = {{1 / 3., 1 / 3., 1 / 3.}, {.5, .5, 0}, {0, .5, .5}, {.5, 0, .5},
                                                   {4 / 6., 1 / 6., 1 / 6.}, {1 / 6., 4 / 6., 1 / 6.},
                                                   {1 / 6., 1 / 6., 4 / 6.}};
@@ -44,13 +44,10 @@ void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const 
       const Tri& t = M.F[block[j]];
       const Vec3 &a = M.S[t[0]], &b = M.S[t[1]], &c = M.S[t[2]];
       Vec3* q = &probes[kProbes * j];  // centroid, edge midpoints, the corners' inner points
-      q[0] = (a + b + c).normalized();
-      q[1] = (a + b).normalized();
-      q[2] = (b + c).normalized();
-      q[3] = (c + a).normalized();
-      q[4] = (4.0 * a + b + c).normalized();
-      q[5] = (a + 4.0 * b + c).normalized();
-      q[6] = (a + b + 4.0 * c).normalized();
+      for (int k = 0; k < kProbes; ++k) {
+        const double* w = kWeights[k];
+        q[k] = (w[0] * a + w[1] * b + w[2] * c).normalized();
+      }
     }
   };
   auto probe_side = [&](size_t lo, size_t hi) {
