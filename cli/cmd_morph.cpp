@@ -21,7 +21,12 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
   sub.add_option("--frame-precision", a.frame_precision,
                  "single: frame positions rounded to float (half the bytes); double: every bit")
       ->capture_default_str();
-  sub.add_option("--topology", a.topology, "metamesh | source | target")->capture_default_str();
+  sub.add_option("--topology", a.topology, "metamesh | overlay | pseudo | source | target")->capture_default_str();
+  sub.add_option("--tolerance", a.opt.two_ended.tolerance,
+                 "metamesh: largest distance of an overlay vertex from the simplified morph mesh, at either "
+                 "end, as a fraction of that end's bounding-box diagonal")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   sub.add_option("--interpolation", a.interpolation,
                  "pose: shapes in a common frame, pose interpolated; linear: eq. (7) in input coordinates")
       ->capture_default_str();
@@ -36,12 +41,12 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
       ->capture_default_str();
   sub.add_flag("--no-relax", [&a](int64_t) { a.opt.sphere.relax = false; }, "skip the spherical relaxation");
   sub.add_option("--source-tolerance", a.opt.metamesh.source_tolerance,
-                 "metamesh: refine faces farther than this fraction of the source diagonal from the source "
+                 "pseudo: refine faces farther than this fraction of the source diagonal from the source "
                  "(0: the paper's pseudo-metamesh only)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   sub.add_option("--error-rounds", a.opt.metamesh.error_rounds,
-                 "metamesh: error-driven refinement levels at most (beyond the paper)")
+                 "pseudo: error-driven refinement levels at most (beyond the paper)")
       ->check(CLI::Range(0, 64))
       ->capture_default_str();
   sub.add_option("--error-samples", a.opt.error_samples, "area samples per side for the approximation errors")

@@ -3,9 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
-#include <cstdio>
-#include <cstdlib>
 
 #include "engine/check/closest_point.hpp"
 #include "engine/core/error.hpp"
@@ -92,22 +89,6 @@ void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const 
 
 }  // namespace
 
-std::string MetameshReport::to_json() const {
-  std::ostringstream s;
-  s.precision(6);
-  s << "{\"vertices\": " << vertices << ", \"faces\": " << faces << ", \"source_vertices\": " << source_vertices
-    << ", \"target_vertices\": " << target_vertices << ", \"red_splits\": " << red_splits
-    << ", \"green_splits\": " << green_splits << ", \"refused_splits\": " << refused_splits
-    << ", \"walked_points\": " << walked_points << ", \"depth\": " << depth << ", \"faces_over\": " << faces_over
-    << ", \"error_rounds\": " << error_rounds << ", \"error_splits\": " << error_splits
-    << ", \"faces_over_tolerance\": " << faces_over_tolerance << ", \"max_face_error\": " << max_face_error
-    << ", \"seconds_error\": " << seconds_error
-
-    << ", \"seconds_locate\": " << seconds_locate << ", \"seconds_refine\": " << seconds_refine
-    << ", \"seconds_map\": " << seconds_map << ", \"seconds_total\": " << seconds_total << "}";
-  return s.str();
-}
-
 Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src, const TriMesh& target3d,
                         const std::vector<Vec3>& S_tgt, const MetameshOptions& opt) {
   if (S_src.size() != source3d.V.size())
@@ -172,7 +153,6 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
     r.faces_over_tolerance = static_cast<int64_t>(over.size());
     r.max_face_error = worst / diag;
     r.seconds_error += t.seconds();
-    if (getenv("MMDBG")) fprintf(stderr, "round %d: faces %zu over %zu worst %g\n", round, M.F.size(), over.size(), worst / diag);
     if (over.empty() || round == opt.error_rounds) break;
     t.reset();
     const size_t old_nv = M.S.size();

@@ -10,7 +10,6 @@
 // does not depend on the thread count.
 #pragma once
 #include <cstdint>
-#include <string>
 #include <vector>
 
 #include "engine/core/exec.hpp"
@@ -46,8 +45,6 @@ struct MetameshReport {
   double seconds_map = 0.0;            // metamesh vertices in the source's sphere, eq. (6)
   double seconds_error = 0.0;          // face errors of the error-driven levels
   double seconds_total = 0.0;
-
-  std::string to_json() const;  // one JSON object with the fields above
 };
 
 struct Metamesh {

@@ -12,6 +12,8 @@
 #include "engine/core/timer.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
+#include "engine/metamesh/overlay.hpp"
+#include "engine/morph/metamesh_json.hpp"
 #include "engine/morph/interpolate.hpp"
 #include "engine/morph/pose_path.hpp"
 #include "engine/morph/staging_dir.hpp"
@@ -112,9 +114,11 @@ nlohmann::json side_json(const Side& s) {
 
 Topology parse_topology(const std::string& s) {
   if (s == "metamesh") return Topology::Metamesh;
+  if (s == "overlay") return Topology::Overlay;
+  if (s == "pseudo") return Topology::Pseudo;
   if (s == "source") return Topology::Source;
   if (s == "target") return Topology::Target;
-  throw InputError("unknown topology '" + s + "' (metamesh, source or target)");
+  throw InputError("unknown topology '" + s + "' (metamesh, overlay, pseudo, source or target)");
 }
 
 Precision parse_precision(const std::string& s) {
@@ -134,6 +138,8 @@ const char* to_string(Interpolation i) { return i == Interpolation::Pose ? "pose
 const char* to_string(Topology t) {
   switch (t) {
     case Topology::Metamesh: return "metamesh";
+    case Topology::Overlay: return "overlay";
+    case Topology::Pseudo: return "pseudo";
     case Topology::Source: return "source";
     case Topology::Target: return "target";
   }
@@ -198,9 +204,22 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
 
   stage("metamesh");
   t.reset();
-  if (opt.topology == Topology::Metamesh) {
+  if (opt.topology == Topology::Metamesh || opt.topology == Topology::Overlay) {
+    Overlay o = build_overlay(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, exec);
+    validate(o, exec);
+    c.metamesh_report = {{"overlay", o.report}};
+    if (opt.topology == Topology::Metamesh) {
+      TwoEndedOptions two = opt.two_ended;
+      for (const FeaturePair& p : c.pairs) two.pinned.push_back(p.source);  // overlay vertex = source vertex
+      c.metamesh_report["simplification"] = simplify_two_ended(o, two, exec);
+      validate(o, exec);
+    }
+    c.start.F = std::move(o.F);
+    c.start.V = std::move(o.source_pos);
+    c.end = std::move(o.target_pos);
+  } else if (opt.topology == Topology::Pseudo) {
     Metamesh m = build_metamesh(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, meta_opt);
-    c.metamesh_report = nlohmann::json::parse(m.report.to_json());
+    c.metamesh_report = m.report;
     c.start.F = std::move(m.F);
     c.start.V = std::move(m.source_pos);
     c.end = std::move(m.target_pos);
@@ -267,11 +286,14 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
                                             {"samples", ho.samples}};
       return side;
     };
+    const bool source_exact = opt.topology == Topology::Source || opt.topology == Topology::Overlay;
+    const bool target_exact = opt.topology == Topology::Target || opt.topology == Topology::Overlay ||
+                              opt.topology == Topology::Pseudo;
     // The two sides side by side: their serial parts (BVH and KD-tree builds) overlap.
     nlohmann::json source_errors, target_errors;
     mm::parallel_invoke(
-        exec.serial, [&] { source_errors = sides(src.in.mesh, start, "source", opt.topology == Topology::Source); },
-        [&] { target_errors = sides(tgt.in.mesh, end_mesh, "target", opt.topology != Topology::Source); });
+        exec.serial, [&] { source_errors = sides(src.in.mesh, start, "source", source_exact); },
+        [&] { target_errors = sides(tgt.in.mesh, end_mesh, "target", target_exact); });
     errors.update(source_errors);
     errors.update(target_errors);
     t_error = te.seconds();

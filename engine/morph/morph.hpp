@@ -13,15 +13,19 @@
 #include "engine/check/prepare_input.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "engine/metamesh/metamesh.hpp"
+#include "engine/metamesh/simplify_two_ended.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/sphere/sphere_map.hpp"
 #include "engine/warp/warp.hpp"
 
 namespace mm {
 
-// metamesh: the paper's pseudo-metamesh (default). source / target: the morph on that input's own mesh
-// and vertex order, its vertices mapped onto the other surface through the spherical correspondence.
-enum class Topology { Metamesh, Source, Target };
+// metamesh (default): the exact overlay of the two warped embeddings, simplified with both ends in view
+// (engine/metamesh/simplify_two_ended.hpp). overlay: that overlay unsimplified, both ends the inputs
+// exactly. pseudo: the paper's pseudo-metamesh (3.5). source / target: the morph on that input's own
+// mesh and vertex order, its vertices mapped onto the other surface through the spherical
+// correspondence.
+enum class Topology { Metamesh, Overlay, Pseudo, Source, Target };
 
 // How the frames move between t = 0 and t = 1: `pose` (default) interpolates the shapes in a common
 // frame and the pose separately (engine/morph/pose_path.hpp); `linear` is eq. (7) in the inputs' own
@@ -41,7 +45,8 @@ struct MorphOptions {
   // Sweeps of area-target relaxation of each warped embedding whose warp went vertex by vertex or held
   // vertices back, features pinned (engine/warp/relax_pinned.hpp).
   int32_t warp_relax_sweeps = 10;
-  MetameshOptions metamesh;
+  MetameshOptions metamesh;    // --topology pseudo
+  TwoEndedOptions two_ended;   // --topology metamesh (the feature points are pinned)
   int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
   Exec exec;                       // overrides the exec of every stage
 };

@@ -52,6 +52,8 @@
 #include <string>
 
 #include "engine/core/error.hpp"
+#include "engine/core/spatial_order.hpp"
+#include "engine/simplify/quadric.hpp"
 
 namespace mm {
 namespace {
@@ -64,42 +66,6 @@ constexpr double kMinQuality = 0.02;  // 4 sqrt(3) area / sum(edge^2); 1 for an 
 // CGAL's; batching further down, or whole passes, broke that bound at 2000 vertices.
 constexpr int32_t kBatchFloor = 5000;
 constexpr int32_t kMinBatch = 64;
-
-// Q(x) = x^T A x + 2 b.x + c with A symmetric: a = (A00, A01, A02, A11, A12, A22).
-struct alignas(16) Quadric {
-  double a[6] = {0, 0, 0, 0, 0, 0};
-  double b[3] = {0, 0, 0};
-  double c = 0;
-
-  void add(const Quadric& q) {
-    for (int i = 0; i < 6; ++i) a[i] += q.a[i];
-    for (int i = 0; i < 3; ++i) b[i] += q.b[i];
-    c += q.c;
-  }
-  double eval(const Vec3& x) const {
-    const double ax = a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
-    const double ay = a[1] * x[0] + a[3] * x[1] + a[4] * x[2];
-    const double az = a[2] * x[0] + a[4] * x[1] + a[5] * x[2];
-    return x[0] * ax + x[1] * ay + x[2] * az + 2 * (b[0] * x[0] + b[1] * x[1] + b[2] * x[2]) + c;
-  }
-};
-
-// The area-weighted plane quadric of triangle (p0, p1, p2); adds its area to `area`.
-Quadric plane_quadric(const Vec3& p0, const Vec3& p1, const Vec3& p2, double& area) {
-  Vec3 n = (p1 - p0).cross(p2 - p0);
-  const double len = n.norm();
-  Quadric q;
-  if (len == 0) return q;
-  const double w = 0.5 * len;  // area weight
-  area += w;
-  n /= len;
-  const double d = -n.dot(p0);
-  q.a[0] = w * n[0] * n[0], q.a[1] = w * n[0] * n[1], q.a[2] = w * n[0] * n[2];
-  q.a[3] = w * n[1] * n[1], q.a[4] = w * n[1] * n[2], q.a[5] = w * n[2] * n[2];
-  q.b[0] = w * n[0] * d, q.b[1] = w * n[1] * d, q.b[2] = w * n[2] * d;
-  q.c = w * d * d;
-  return q;
-}
 
 // Placement for an edge with endpoint positions pa, pb and summed quadric q; returns the cost.
 double place(const Quadric& q, const Vec3& pa, const Vec3& pb, Vec3& x) {
@@ -190,39 +156,6 @@ std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
   for (int32_t h = 0; h < nh; ++h)
     if (twin[h] < 0) throw Error("simplify: the mesh is not closed (halfedge " + std::to_string(h) + ")");
   return twin;
-}
-
-// Vertices used by F in Morton (z-curve) order of their positions, so that mesh neighbours are mostly
-// memory neighbours (the collapse loop is bound by memory latency). LSD radix sort, 3 passes of 10 bits.
-std::vector<int32_t> spatial_order(const std::vector<Vec3>& V, const std::vector<uint8_t>& used) {
-  Vec3 lo = Vec3::Constant(INFINITY), hi = -lo;
-  std::vector<int32_t> order;
-  for (int32_t v = 0; v < static_cast<int32_t>(V.size()); ++v)
-    if (used[v]) {
-      lo = lo.cwiseMin(V[v]), hi = hi.cwiseMax(V[v]);
-      order.push_back(v);
-    }
-  const double scale = 1023.0 / std::max((hi - lo).maxCoeff(), 1e-300);
-  std::vector<uint32_t> code(V.size(), 0);
-  for (int32_t v : order) {
-    uint32_t c = 0;
-    for (int d = 0; d < 3; ++d) {
-      uint32_t x = static_cast<uint32_t>((V[v][d] - lo[d]) * scale);  // spread 10 bits to every third
-      x = (x | (x << 16)) & 0x030000FF, x = (x | (x << 8)) & 0x0300F00F;
-      x = (x | (x << 4)) & 0x030C30C3, x = (x | (x << 2)) & 0x09249249;
-      c |= x << d;
-    }
-    code[v] = c;
-  }
-  std::vector<int32_t> tmp(order.size());
-  for (int shift = 0; shift < 30; shift += 10) {
-    std::array<int32_t, 1025> count{};
-    for (int32_t v : order) ++count[((code[v] >> shift) & 1023) + 1];
-    for (int i = 0; i < 1024; ++i) count[i + 1] += count[i];
-    for (int32_t v : order) tmp[count[(code[v] >> shift) & 1023]++] = v;
-    order.swap(tmp);
-  }
-  return order;
 }
 
 // The dynamic mesh works in its own vertex numbering (spatial_order) and face order (by smallest

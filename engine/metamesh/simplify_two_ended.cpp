@@ -1,0 +1,609 @@
+// Two-ended simplification of the overlay; see simplify_two_ended.hpp.
+//
+// A dynamic halfedge mesh on flat arrays (as in engine/simplify/simplify.cpp: halfedge h = 3f + i from
+// F[f][i] to F[f][i+1], twins, one outgoing halfedge and the degree per vertex), vertices renumbered
+// along a Morton curve of their sphere positions. Every halfedge u -> v is a candidate collapse with its
+// own cost.
+//
+// Passes (meshoptimizer's batching, made parallel): each pass sorts the edges by the cost of their
+// cheaper open direction (radix sort of (cost bits << 32 | halfedge) keys, so ties break by index), and
+// takes them in that order while their stars are disjoint from those already taken (u and its ring
+// unmarked), up to a share of the vertices. The taken collapses touch disjoint regions, so they are
+// checked and applied side by side (TBB) with the same result in any order: the parallel path equals the
+// serial loop bitwise. A refused direction stays refused until a collapse changes its neighbourhood (the
+// 2-ring of the kept vertex); the run ends when no open candidate is left.
+//
+// Removed vertices are kept as points attached to faces (point lists per face), with the midpoints of the
+// overlay edges along which an input bends: a collapse u -> v re-attaches the points of u's old star,
+// and u itself, to the face of v's new fan whose wedge around v holds them on the sphere, and measures
+// their distance to that face at both ends.
+#include "engine/metamesh/simplify_two_ended.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+
+#include "engine/check/closest_point.hpp"
+#include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
+#include "engine/core/spatial_order.hpp"
+#include "engine/core/timer.hpp"
+#include "engine/simplify/quadric.hpp"
+#include "kernels/predicates.hpp"
+
+namespace mm {
+namespace {
+
+constexpr uint32_t kNoEntry = 0xffffffffu;  // a NaN pattern, never a cost
+constexpr uint64_t kNoKey = ~uint64_t{0};
+constexpr double kTrustedShape = 1e-3;      // faces whose normal is trusted for the old-fold bound
+constexpr double kPassShare = 0.125;        // a pass takes at most this share of the live vertices
+constexpr int32_t kMinPass = 256;
+
+enum Outcome : uint8_t { kAccepted, kLink, kSphere, kShape, kFold, kError };
+
+uint32_t cost_bits(double cost) {
+  const float c = std::isfinite(cost) ? static_cast<float>(std::max(cost, 0.0)) : FLT_MAX;
+  uint32_t b;
+  std::memcpy(&b, &c, 4);
+  return b;
+}
+
+double shape(const Vec3& p, const Vec3& q, const Vec3& r) {  // 4 sqrt(3) area / sum of squared edges
+  const double e2 = (q - p).squaredNorm() + (r - q).squaredNorm() + (p - r).squaredNorm();
+  return e2 > 0 ? 3.4641016151377544 * (q - p).cross(r - p).norm() / e2 : 0.0;
+}
+
+double unit_dot(const Vec3& n1, const Vec3& n2) {
+  const double l = std::sqrt(n1.squaredNorm() * n2.squaredNorm());
+  return l > 0 ? n1.dot(n2) / l : -1.0;
+}
+
+// unit_dot(n1, n2) >= t for t <= 0, without a root when the dot is not negative.
+bool dot_at_least(const Vec3& n1, const Vec3& n2, double t) {
+  const double d = n1.dot(n2);
+  if (d >= 0) return n1.squaredNorm() > 0 && n2.squaredNorm() > 0;
+  return d * d <= t * t * n1.squaredNorm() * n2.squaredNorm();
+}
+
+// Per-task buffers of one collapse's checks.
+struct Scratch {
+  std::vector<int32_t> fan;            // halfedge u -> a_i of each old face (u, a_i, a_i+1) that stays
+  std::vector<int32_t> ring;           // v's ring, for the link condition
+  std::vector<Vec3> spoke, plane[2];   // spoke plane normals on the sphere; new face unit normals
+  std::vector<Vec3> side[2];           // in-plane edge normals of the new faces (inward)
+  std::vector<std::pair<int32_t, int32_t>> moved;  // (point, fan index)
+};
+
+class TwoEnded {
+ public:
+  TwoEnded(const Overlay& o, const TwoEndedOptions& opt, const Exec& exec) : opt_(opt), exec_(exec) {
+    const int32_t n = static_cast<int32_t>(o.S.size());
+    order_ = spatial_order(o.S, std::vector<uint8_t>(n, 1));
+    std::vector<int32_t> inv(n);
+    for (int32_t i = 0; i < n; ++i) inv[order_[i]] = i;
+    S_.resize(n);
+    for (int32_t i = 0; i < n; ++i) S_[i] = o.S[order_[i]];
+    for (int e = 0; e < 2; ++e) {
+      const std::vector<Vec3>& P = e ? o.target_pos : o.source_pos;
+      Vec3 lo = P[0], hi = P[0];
+      for (const Vec3& p : P) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      const double diag = std::max((hi - lo).norm(), 1e-300);
+      P_[e].resize(n);
+      for (int32_t i = 0; i < n; ++i) P_[e][i] = (P[order_[i]] - 0.5 * (lo + hi)) / diag;
+    }
+    // Faces ordered by their smallest (Morton-ordered) corner, so that a star's faces are close in memory.
+    {
+      std::vector<int32_t> start(n + 1, 0);
+      for (const Tri& t : o.F) ++start[std::min({inv[t[0]], inv[t[1]], inv[t[2]]}) + 1];
+      for (int32_t v = 0; v < n; ++v) start[v + 1] += start[v];
+      F_.resize(o.F.size());
+      for (const Tri& t : o.F) {
+        const Tri u = {inv[t[0]], inv[t[1]], inv[t[2]]};
+        F_[start[std::min({u[0], u[1], u[2]})]++] = u;
+      }
+    }
+    pinned_.assign(n, 0);
+    for (int32_t v : opt.pinned)
+      if (v >= 0 && v < n) pinned_[inv[v]] = 1;
+    build_connectivity();
+    attach_points();
+    fdead_.assign(F_.size(), 0);
+    mark_.assign(n, 0);
+
+    // Quadrics per vertex (its faces' area-weighted planes), at both ends; then every halfedge's cost.
+    double area[2] = {0, 0};
+    for (int e = 0; e < 2; ++e) {
+      for (const Tri& t : F_) plane_quadric(P_[e][t[0]], P_[e][t[1]], P_[e][t[2]], area[e]);
+      length_[e] = opt.length_weight * area[e] / static_cast<double>(F_.size());
+      Q_[e].assign(n, Quadric{});
+    }
+    mm::for_range(exec.serial, int32_t{0}, n, 4096, [&](int32_t lo, int32_t hi) {
+      for (int32_t v = lo; v < hi; ++v) {
+        const int32_t h0 = out_[v];
+        int32_t h = h0;
+        do {
+          double unused = 0;
+          for (int e = 0; e < 2; ++e) Q_[e][v].add(plane_quadric(P_[e][v], P_[e][to(h)], P_[e][to(next(h))], unused));
+          h = ccw(h);
+        } while (h != h0);
+      }
+    });
+    cost_.assign(twin_.size(), kNoEntry);
+    refused_.assign(twin_.size(), 0);
+    queued_.assign(n, kNoKey);
+    hmark_.assign(twin_.size(), 0);
+    mm::for_range(exec.serial, int32_t{0}, static_cast<int32_t>(twin_.size()), 8192, [&](int32_t lo, int32_t hi) {
+      for (int32_t h = lo; h < hi; ++h) cost_[h] = cost_of(h);
+    });
+  }
+
+  void run(TwoEndedReport& r) {
+    const int32_t n = static_cast<int32_t>(out_.size());
+    int32_t alive = n;
+    for (int32_t v = 0; v < n; ++v) push(v, false);
+    std::make_heap(heap_.begin(), heap_.end(), std::greater<>{});
+    std::vector<int32_t> taken, again;
+    std::vector<uint64_t> deferred;
+    std::vector<uint8_t> outcome;
+    int64_t at_last_retry = -1;
+    for (;;) {
+      // The cheapest open candidates whose stars are disjoint; the others wait for the next pass.
+      ++tick_;
+      taken.clear();
+      deferred.clear();
+      const size_t budget = std::max<size_t>(kMinPass, static_cast<size_t>(kPassShare * alive));
+      while (!heap_.empty() && taken.size() < budget && deferred.size() < taken.size() + kMinPass) {
+        std::pop_heap(heap_.begin(), heap_.end(), std::greater<>{});
+        const uint64_t k = heap_.back();
+        heap_.pop_back();
+        const int32_t h = static_cast<int32_t>(k & 0xffffffffu), u = from(h);
+        if (queued_[u] != k) continue;  // superseded
+        if (!star_free(u)) {
+          deferred.push_back(k);
+          continue;
+        }
+        queued_[u] = kNoKey;
+        mark_star(u);
+        taken.push_back(h);
+      }
+      for (uint64_t k : deferred) {
+        heap_.push_back(k);
+        std::push_heap(heap_.begin(), heap_.end(), std::greater<>{});
+      }
+      if (taken.empty()) {
+        // Every open candidate was refused: retry them all, a few times while that still helps.
+        if (r.retries >= opt_.rounds || r.collapses == at_last_retry) break;
+        at_last_retry = r.collapses;
+        ++r.retries;
+        std::fill(refused_.begin(), refused_.end(), 0);
+        for (int32_t v = 0; v < n; ++v)
+          if (out_[v] >= 0) push(v);
+        continue;
+      }
+      ++r.passes;
+      outcome.assign(taken.size(), kAccepted);
+      mm::for_range(exec_.serial, size_t{0}, taken.size(), 16, [&](size_t lo, size_t hi) {
+        Scratch s;
+        for (size_t i = lo; i < hi; ++i) outcome[i] = try_collapse(taken[i], s);
+      });
+      dirty_.clear();
+      again.clear();
+      for (size_t i = 0; i < taken.size(); ++i) {
+        const int32_t h = taken[i];
+        switch (outcome[i]) {
+          case kAccepted: ++r.collapses, --alive; break;
+          case kLink: ++r.refused_link; break;
+          case kSphere: ++r.refused_sphere; break;
+          case kShape: ++r.refused_shape; break;
+          case kFold: ++r.refused_fold; break;
+          case kError: ++r.refused_error; break;
+        }
+        if (outcome[i] == kError) {  // its dearer directions would move the surface more: all wait
+          around(from(h), [&](int32_t x) { refused_[x] = 1; });
+          continue;
+        }
+        if (outcome[i] != kAccepted) {  // the vertex's next best direction
+          refused_[h] = 1;
+          again.push_back(from(h));
+          continue;
+        }
+        // v's halfedges change cost and open again (the others wait for the next retry); v and its ring
+        // choose their best direction again.
+        const int32_t v = to(h);
+        again.push_back(v);
+        around(v, [&](int32_t x) {
+          for (const int32_t y : {x, twin_[x]})  // once each: two kept vertices may be neighbours
+            if (hmark_[y] != tick_) hmark_[y] = tick_, dirty_.push_back(y);
+          again.push_back(to(x));
+        });
+      }
+      mm::for_range(exec_.serial, size_t{0}, dirty_.size(), 4096, [&](size_t lo, size_t hi) {
+        for (size_t i = lo; i < hi; ++i) cost_[dirty_[i]] = cost_of(dirty_[i]);
+      });
+      for (int32_t h : dirty_) refused_[h] = 0;
+      ++tick_;
+      for (int32_t v : again)
+        if (mark_[v] != tick_) mark_[v] = tick_, push(v);
+    }
+  }
+
+  // Queues vertex u's cheapest open collapse (its outgoing halfedges neither refused nor pinned) unless
+  // it is already queued so; the heap order is restored unless `sift` is false.
+  void push(int32_t u, bool sift = true) {
+    uint64_t k = kNoKey;
+    around(u, [&](int32_t x) {
+      if (!refused_[x] && cost_[x] != kNoEntry)
+        k = std::min(k, (static_cast<uint64_t>(cost_[x]) << 32) | static_cast<uint32_t>(x));
+    });
+    if (queued_[u] == k) return;
+    queued_[u] = k;
+    if (k == kNoKey) return;
+    heap_.push_back(k);
+    if (sift) std::push_heap(heap_.begin(), heap_.end(), std::greater<>{});
+  }
+
+  // Writes the result into o (vertices in their overlay order, faces in face order).
+  void finish(Overlay& o, TwoEndedReport& r) const {
+    const int32_t n = static_cast<int32_t>(order_.size());
+    std::vector<int32_t> keep(o.S.size(), -1);
+    for (int32_t i = 0; i < n; ++i)
+      if (out_[i] >= 0) keep[order_[i]] = 0;
+    int32_t m = 0;
+    for (int32_t& k : keep)
+      if (k == 0) k = m++;
+    auto compact = [&](auto& a) {
+      for (size_t v = 0; v < keep.size(); ++v)
+        if (keep[v] >= 0) a[keep[v]] = a[v];
+      a.resize(m);
+    };
+    compact(o.S), compact(o.source_pos), compact(o.target_pos), compact(o.source_vertex), compact(o.target_vertex);
+    o.F.clear();
+    for (size_t f = 0; f < F_.size(); ++f)
+      if (!fdead_[f]) o.F.push_back({keep[order_[F_[f][0]]], keep[order_[F_[f][1]]], keep[order_[F_[f][2]]]});
+    for (int32_t f = 0; f < static_cast<int32_t>(F_.size()); ++f)
+      for (int32_t p = head_[f]; p >= 0; p = pnext_[p]) {
+        const Tri& t = F_[f];
+        for (int e = 0; e < 2; ++e) {
+          double& worst = e ? r.max_error_target : r.max_error_source;
+          worst = std::max(worst, std::sqrt(point_triangle_distance2(pts_[p].p[e], P_[e][t[0]], P_[e][t[1]], P_[e][t[2]])));
+        }
+      }
+    r.vertices = m;
+    r.faces = static_cast<int64_t>(o.F.size());
+  }
+
+ private:
+  int32_t from(int32_t h) const { return F_[h / 3][h % 3]; }
+  int32_t to(int32_t h) const { return F_[h / 3][h % 3 == 2 ? 0 : h % 3 + 1]; }
+  static int32_t next(int32_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
+  static int32_t prev(int32_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
+  int32_t ccw(int32_t h) const { return twin_[prev(h)]; }
+
+  void build_connectivity() {
+    const int32_t n = static_cast<int32_t>(S_.size()), nh = static_cast<int32_t>(3 * F_.size());
+    std::vector<int32_t> start(n + 1, 0), out_h(nh);
+    for (const Tri& t : F_)
+      for (int i = 0; i < 3; ++i) ++start[t[i] + 1];
+    for (int32_t v = 0; v < n; ++v) start[v + 1] += start[v];
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
+    for (int32_t h = 0; h < nh; ++h) out_h[fill[from(h)]++] = h;
+    twin_.assign(nh, -1);
+    out_.assign(n, -1);
+    deg_.assign(n, 0);
+    mm::for_range(exec_.serial, int32_t{0}, n, 4096, [&](int32_t lo, int32_t hi) {
+      for (int32_t a = lo; a < hi; ++a) {
+        deg_[a] = start[a + 1] - start[a];
+        for (int32_t k = start[a]; k < start[a + 1]; ++k) {
+          const int32_t h = out_h[k], b = to(h);
+          out_[a] = h;
+          for (int32_t m = start[b]; m < start[b + 1]; ++m)
+            if (to(out_h[m]) == a) twin_[h] = out_h[m];
+        }
+      }
+    });
+    for (int32_t h = 0; h < nh; ++h)
+      if (twin_[h] < 0) throw Error("simplify_two_ended: the overlay is not closed");
+  }
+
+  // Points: every vertex (attached when it is removed), and the midpoints of the overlay edges along
+  // which an input bends, attached from the start: they lie on the input surfaces at both ends (the
+  // sphere midpoint projects to the chord midpoint), so a face cutting across an input crease is
+  // measured there. An edge is flat at an end when its two faces' normals agree to 1e-9 there (both
+  // well-shaped: a sliver's normal is noise). Stored in Morton order of their sphere positions, so the
+  // points of a face are mostly memory neighbours.
+  void attach_points() {
+    const int32_t n = static_cast<int32_t>(S_.size());
+    std::vector<Point> all(n);
+    std::vector<int32_t> face(n, -1);
+    for (int32_t v = 0; v < n; ++v) all[v] = Point{S_[v], {P_[0][v], P_[1][v]}};
+    const int32_t nh = static_cast<int32_t>(twin_.size());
+    std::vector<uint8_t> bent(nh, 0);
+    mm::for_range(exec_.serial, int32_t{0}, nh, 8192, [&](int32_t lo, int32_t hi) {
+      for (int32_t h = lo; h < hi; ++h) {
+        if (h > twin_[h]) continue;
+        bool flat = true;
+        for (int e = 0; e < 2 && flat; ++e)
+          flat = face_shape(e, h / 3) >= kTrustedShape && face_shape(e, twin_[h] / 3) >= kTrustedShape &&
+                 unit_dot(normal(e, h / 3, -1, -1), normal(e, twin_[h] / 3, -1, -1)) > 1 - 1e-9;
+        bent[h] = !flat;
+      }
+    });
+    for (int32_t h = 0; h < nh; ++h) {
+      if (!bent[h]) continue;
+      const int32_t x = from(h), y = to(h);
+      all.push_back(Point{snap_to_sphere(S_[x] + S_[y]), {0.5 * (P_[0][x] + P_[0][y]), 0.5 * (P_[1][x] + P_[1][y])}});
+      face.push_back(h / 3);
+    }
+    std::vector<Vec3> where(all.size());
+    for (size_t i = 0; i < all.size(); ++i) where[i] = all[i].s;
+    const std::vector<int32_t> order = spatial_order(where, std::vector<uint8_t>(all.size(), 1));
+    pts_.resize(all.size());
+    vpt_.assign(n, -1);
+    head_.assign(F_.size(), -1);
+    pnext_.assign(all.size(), -1);
+    for (int32_t k = 0; k < static_cast<int32_t>(order.size()); ++k) {
+      const int32_t i = order[k];
+      pts_[k] = all[i];
+      if (i < n) vpt_[i] = k;
+      if (face[i] >= 0) {
+        pnext_[k] = head_[face[i]];
+        head_[face[i]] = k;
+      }
+    }
+  }
+
+  // Cost of collapsing from(h) into to(h): both ends' summed quadrics at the kept vertex, plus the
+  // length term.
+  uint32_t cost_of(int32_t h) const {
+    const int32_t u = from(h), v = to(h);
+    if (pinned_[u]) return kNoEntry;
+    double c = 0;
+    for (int e = 0; e < 2; ++e) {
+      Quadric q = Q_[e][u];
+      q.add(Q_[e][v]);
+      c += q.eval(P_[e][v]) + length_[e] * (P_[e][u] - P_[e][v]).squaredNorm();
+    }
+    return cost_bits(c);
+  }
+
+  bool star_free(int32_t u) const {
+    if (mark_[u] == tick_) return false;
+    int32_t x = out_[u];
+    do {
+      if (mark_[to(x)] == tick_) return false;
+      x = ccw(x);
+    } while (x != out_[u]);
+    return true;
+  }
+
+  void mark_star(int32_t u) {
+    mark_[u] = tick_;
+    int32_t x = out_[u];
+    do {
+      mark_[to(x)] = tick_;
+      x = ccw(x);
+    } while (x != out_[u]);
+  }
+
+  template <class F>
+  void around(int32_t v, F&& f) const {  // f(halfedge) for each halfedge out of v
+    const int32_t h0 = out_[v];
+    int32_t x = h0;
+    do {
+      f(x);
+      x = ccw(x);
+    } while (x != h0);
+  }
+
+  bool link_ok(int32_t h, Scratch& s) const {
+    const int32_t u = from(h), v = to(h), g = twin_[h];
+    if (deg_[u] + deg_[v] - 4 < 3) return false;
+    if (deg_[to(next(h))] <= 3 || deg_[to(next(g))] <= 3) return false;
+    s.ring.clear();
+    for (int32_t x = ccw(ccw(g)), i = 3; i < deg_[v]; ++i, x = ccw(x)) s.ring.push_back(to(x));
+    for (int32_t x = ccw(ccw(h)), i = 3; i < deg_[u]; ++i, x = ccw(x))
+      if (std::find(s.ring.begin(), s.ring.end(), to(x)) != s.ring.end()) return false;
+    return true;
+  }
+
+  double face_shape(int e, int32_t f) const {
+    const Tri& t = F_[f];
+    return shape(P_[e][t[0]], P_[e][t[1]], P_[e][t[2]]);
+  }
+
+  // The normal (not unit) of face f at end e, with vertex u read as v.
+  Vec3 normal(int e, int32_t f, int32_t u, int32_t v) const {
+    const Tri& t = F_[f];
+    const Vec3& a = P_[e][t[0] == u ? v : t[0]];
+    const Vec3& b = P_[e][t[1] == u ? v : t[1]];
+    const Vec3& c = P_[e][t[2] == u ? v : t[2]];
+    return (b - a).cross(c - a);
+  }
+
+  // The old dihedral across the edge between faces f1 and f2 at end e, as a unit-normal dot product; +1
+  // when either is a sliver (its normal is noise), which grants nothing.
+  double old_dot(int e, int32_t f1, int32_t f2) const {
+    if (face_shape(e, f1) < kTrustedShape || face_shape(e, f2) < kTrustedShape) return 1.0;
+    return unit_dot(normal(e, f1, -1, -1), normal(e, f2, -1, -1));
+  }
+
+  // The geometric checks of h = u -> v on v's new fan: the faces N_i = (v, a_i, a_i+1) replacing the old
+  // O_i = (u, a_i, a_i+1), i < j (s.fan), the dying faces D1 = (u, v, y1) and D2 = (v, u, yj) gone.
+  // A new edge may fold below fold_dot only where the old edge it replaces was folded at least as much
+  // (an input's own sharp crease): spoke v - a_i replaces u - a_i, spoke v - y1 the edges u - y1 and
+  // v - y1 around D1 (v - yj likewise), and rim a_i - a_i+1 keeps its outer face R_i.
+  Outcome fan_check(int32_t h, Scratch& s) const {
+    const int32_t u = from(h), v = to(h), g = twin_[h];
+    const int32_t j = deg_[u] - 2, d1 = h / 3, d2 = g / 3;
+    const int32_t x1 = twin_[next(h)] / 3, x2 = twin_[prev(g)] / 3;  // beyond v - y1 and v - yj
+    s.fan.clear();
+    for (int32_t i = 0, x = ccw(h); i < j; ++i, x = ccw(x)) s.fan.push_back(x);
+    for (int32_t x : s.fan)
+      if (orient_sphere(S_[v], S_[to(x)], S_[to(next(x))]) <= 0) return kSphere;
+    for (int e = 0; e < 2; ++e) {
+      auto fold_ok = [&](const Vec3& n1, const Vec3& n2, auto&& old) {
+        // (1e-6 of slack: along a straight crease the new dihedral is the old one, up to rounding)
+        return dot_at_least(n1, n2, opt_.fold_dot) || unit_dot(n1, n2) >= std::min(opt_.fold_dot, old() - 1e-6);
+      };
+      double worst = 2.0;  // the worst-shaped face of u's old star, when first needed
+      auto worst_old = [&] {
+        if (worst > 1.0)
+          for (int32_t x = h, i = 0; i < deg_[u]; ++i, x = ccw(x)) worst = std::min(worst, face_shape(e, x / 3));
+        return worst;
+      };
+      Vec3 prev_n = normal(e, x1, u, v);
+      for (int32_t i = 0; i < j; ++i) {
+        const int32_t x = s.fan[i], o = x / 3;
+        const Vec3 n = normal(e, o, u, v);
+        const Vec3 &pv = P_[e][v], &pa = P_[e][to(x)], &pb = P_[e][to(next(x))];
+        const double l2 = n.squaredNorm(), e2 = (pa - pv).squaredNorm() + (pb - pa).squaredNorm() + (pv - pb).squaredNorm();
+        if (!(l2 > 0)) return kShape;
+        if (12 * l2 < opt_.min_shape * opt_.min_shape * e2 * e2 && shape(pv, pa, pb) < worst_old()) return kShape;
+        const bool spoke = fold_ok(prev_n, n, [&] {
+          if (i > 0) return old_dot(e, s.fan[i - 1] / 3, o);
+          return std::min(old_dot(e, d1, o), old_dot(e, x1, d1));
+        });
+        const int32_t r = twin_[next(x)] / 3;
+        if (!spoke || !fold_ok(n, normal(e, r, u, v), [&] { return old_dot(e, o, r); })) return kFold;
+        prev_n = n;
+      }
+      const int32_t last = s.fan[j - 1] / 3;
+      if (!fold_ok(prev_n, normal(e, x2, u, v), [&] { return std::min(old_dot(e, last, d2), old_dot(e, d2, x2)); }))
+        return kFold;
+    }
+    return kAccepted;
+  }
+
+  // The error check of h = u -> v: the points of u's old star, and u itself, are re-attached to the
+  // face of v's new fan whose wedge around v holds them on the sphere and measured there at both ends;
+  // false when one lies beyond the tolerance. The choice goes to s.moved.
+  bool error_ok(int32_t h, Scratch& s) const {
+    const int32_t u = from(h), v = to(h), j = static_cast<int32_t>(s.fan.size());
+    const double tol2 = opt_.tolerance * opt_.tolerance;
+    s.spoke.resize(j + 1);
+    for (int32_t i = 0; i <= j; ++i) s.spoke[i] = S_[v].cross(S_[i < j ? to(s.fan[i]) : to(next(s.fan[j - 1]))]);
+    for (int e = 0; e < 2; ++e) {
+      s.plane[e].resize(j);
+      s.side[e].resize(3 * j);
+      for (int32_t i = 0; i < j; ++i) {
+        const Vec3 n = normal(e, s.fan[i] / 3, u, v).normalized();
+        const Vec3 &p0 = P_[e][v], &p1 = P_[e][to(s.fan[i])], &p2 = P_[e][to(next(s.fan[i]))];
+        s.plane[e][i] = n;
+        s.side[e][3 * i] = n.cross(p1 - p0), s.side[e][3 * i + 1] = n.cross(p2 - p1), s.side[e][3 * i + 2] = n.cross(p0 - p2);
+      }
+    }
+    s.moved.clear();
+    auto attach = [&](int32_t p) {
+      const Point& pt = pts_[p];
+      int32_t face = -1;
+      double s0 = pt.s.dot(s.spoke[0]);
+      for (int32_t i = 0; i < j && face < 0; ++i) {
+        const double s1 = pt.s.dot(s.spoke[i + 1]);
+        if (s0 >= 0 && s1 <= 0) face = i;
+        s0 = s1;
+      }
+      if (face < 0) face = best_wedge(pt.s, s.spoke);  // rounding at a spoke
+      const int32_t a = to(s.fan[face]), b = to(next(s.fan[face]));
+      for (int e = 0; e < 2; ++e) {
+        // The plane distance, which is the triangle distance when the point projects inside.
+        const Vec3 &p0 = P_[e][v], &p1 = P_[e][a], &p2 = P_[e][b], &x = pt.p[e];
+        const double d = s.plane[e][face].dot(x - p0);
+        if (d * d > tol2) return false;
+        const Vec3* side = &s.side[e][3 * face];
+        if ((side[0].dot(x - p0) < 0 || side[1].dot(x - p1) < 0 || side[2].dot(x - p2) < 0) &&
+            point_triangle_distance2(x, p0, p1, p2) > tol2)
+          return false;
+      }
+      s.moved.push_back({p, face});
+      return true;
+    };
+    if (!attach(vpt_[u])) return false;
+    for (int32_t x = h, i = 0; i < deg_[u]; ++i, x = ccw(x))
+      for (int32_t p = head_[x / 3]; p >= 0; p = pnext_[p])
+        if (!attach(p)) return false;
+    return true;
+  }
+
+  // The fan face whose spoke signs the point violates least.
+  static int32_t best_wedge(const Vec3& x, const std::vector<Vec3>& spoke) {
+    int32_t best = 0;
+    double best_w = -INFINITY;
+    for (int32_t i = 0; i + 1 < static_cast<int32_t>(spoke.size()); ++i) {
+      const double w = std::min(x.dot(spoke[i]), -x.dot(spoke[i + 1]));
+      if (w > best_w) best_w = w, best = i;
+    }
+    return best;
+  }
+
+  Outcome try_collapse(int32_t h, Scratch& s) {
+    if (!link_ok(h, s)) return kLink;
+    const Outcome o = fan_check(h, s);
+    if (o != kAccepted) return o;
+    if (!error_ok(h, s)) return kError;
+    collapse(h, s);
+    return kAccepted;
+  }
+
+  void collapse(int32_t h, const Scratch& s) {
+    const int32_t u = from(h), v = to(h), g = twin_[h];
+    const int32_t y1 = to(next(h)), yj = to(next(g));
+    // The old star's point lists emptied, then refilled from the checks' choice.
+    for (int32_t x = h, i = 0; i < deg_[u]; ++i, x = ccw(x)) head_[x / 3] = -1;
+    for (const auto& [p, i] : s.moved) {
+      const int32_t f = s.fan[i] / 3;
+      pnext_[p] = head_[f];
+      head_[f] = p;
+    }
+    int32_t x = h;
+    do {
+      F_[x / 3][x % 3] = v;
+      x = ccw(x);
+    } while (x != h);
+    const int32_t t1 = twin_[next(h)], t2 = twin_[prev(h)];
+    const int32_t t3 = twin_[next(g)], t4 = twin_[prev(g)];
+    twin_[t1] = t2, twin_[t2] = t1;
+    twin_[t3] = t4, twin_[t4] = t3;
+    out_[v] = t2, out_[y1] = t1, out_[yj] = t3, out_[u] = -1;
+    deg_[v] += deg_[u] - 4, --deg_[y1], --deg_[yj];
+    fdead_[h / 3] = fdead_[g / 3] = 1;
+    for (int32_t d : {h, next(h), prev(h), g, next(g), prev(g)}) cost_[d] = kNoEntry;
+    queued_[u] = kNoKey;
+    for (int e = 0; e < 2; ++e) Q_[e][v].add(Q_[e][u]);
+  }
+
+  struct Point {
+    Vec3 s, p[2];  // sphere, source end, target end
+  };
+
+  const TwoEndedOptions& opt_;
+  const Exec& exec_;
+  std::vector<int32_t> order_;  // internal vertex -> overlay vertex
+  std::vector<Vec3> S_, P_[2];  // sphere; both ends, centred and divided by their bbox diagonal
+  std::vector<Quadric> Q_[2];
+  double length_[2] = {0, 0};
+  std::vector<Tri> F_;
+  std::vector<int32_t> twin_, out_, deg_, head_, pnext_, vpt_, dirty_;
+  std::vector<uint8_t> fdead_, pinned_, refused_;
+  std::vector<uint32_t> cost_, mark_, hmark_;
+  uint32_t tick_ = 0;
+  std::vector<uint64_t> heap_, queued_;  // min-heap of (cost bits << 32 | halfedge); each vertex's live key
+  std::vector<Point> pts_;
+};
+
+}  // namespace
+
+TwoEndedReport simplify_two_ended(Overlay& o, const TwoEndedOptions& opt, const Exec& exec) {
+  const Timer t;
+  TwoEndedReport r;
+  r.vertices_before = static_cast<int64_t>(o.S.size());
+  TwoEnded s(o, opt, exec);
+  s.run(r);
+  s.finish(o, r);
+  r.seconds = t.seconds();
+  return r;
+}
+
+}  // namespace mm

@@ -1,0 +1,50 @@
+// The paper's future work (b), "the re-triangulation of the pseudo supermesh leaves room for
+// optimization": the exact overlay (engine/metamesh/overlay.hpp) simplified with both ends in view, the
+// default morph mesh. The QEM machinery of paper 3.2 (Garland and Heckbert 1997) on two positions per
+// vertex: half-edge collapses, so that the kept vertex keeps its two positions, which lie on the two
+// input surfaces, ordered by the sum of the source-side and the target-side quadric errors (each in
+// units of its end's bounding-box diagonal) plus a small length term (short edges, the overlay's
+// slivers, first).
+//
+// A collapse u -> v is refused when
+//   - it breaks the link condition, or u is pinned (the feature points);
+//   - a face of v's new fan is not strictly positive on the sphere (exact orient_sphere), so the
+//     spherical embedding stays a valid bijection;
+//   - at t = 0 or t = 1 an edge of the new fan folds (unit normals' dot below fold_dot), or a new face is
+//     a needle (shape below min_shape, unless no better than the face it replaces was);
+//   - at t = 0 or t = 1 an overlay vertex removed so far lies farther than tolerance x (that end's bbox
+//     diagonal) from the face that now covers it on the sphere. Every removed vertex stays attached to
+//     the face whose spherical triangle holds it, so this bounds the distance from every input vertex
+//     and every edge crossing to the morph mesh at both ends.
+// Invariant: closed, 2-manifold, genus 0, valid spherical embedding; deterministic (one sequential
+// collapse order; the parallel path only computes the initial costs, with the same result).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/exec.hpp"
+#include "engine/metamesh/overlay.hpp"
+
+namespace mm {
+
+struct TwoEndedOptions {
+  double tolerance = 0.003;     // relative to each end's bounding-box diagonal
+  double length_weight = 0.01;  // x mean face area x squared edge length, per end (units of the diagonal)
+  double fold_dot = -0.5;       // a new fan edge's two unit normals may not have a lower dot product
+  double min_shape = 0.02;      // 4 sqrt(3) area / sum of squared edges of a new face
+  int32_t rounds = 2;           // retries of every refused candidate once none is left
+  std::vector<int32_t> pinned;  // vertices never removed
+};
+
+struct TwoEndedReport {
+  int64_t vertices_before = 0, vertices = 0, faces = 0, collapses = 0;
+  int64_t refused_link = 0, refused_sphere = 0, refused_shape = 0, refused_fold = 0, refused_error = 0;
+  int32_t passes = 0, retries = 0;
+  double max_error_source = 0.0, max_error_target = 0.0;  // largest attached-vertex distance, / diagonal
+  double seconds = 0.0;
+};
+
+// Simplifies o in place (vertices renumbered compactly, per-vertex provenance kept).
+TwoEndedReport simplify_two_ended(Overlay& o, const TwoEndedOptions& opt, const Exec& exec);
+
+}  // namespace mm
