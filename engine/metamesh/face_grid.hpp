@@ -4,6 +4,7 @@
 // two-ended simplification (engine/metamesh/simplify_two_ended.cpp) to find the faces a new face could
 // intersect.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -15,6 +16,12 @@ namespace mm {
 class FaceGrid {
  public:
   explicit FaceGrid(double cell) : inv_(1.0 / cell) { resize(1 << 16); }
+
+  void clear() {
+    std::fill(keys_.begin(), keys_.end(), kEmpty);
+    entries_.clear();
+    used_ = 0;
+  }
 
   void insert(int32_t face, const Vec3& lo, const Vec3& hi) {
     each_cell(lo, hi, [&](uint64_t key) {

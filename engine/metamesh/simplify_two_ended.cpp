@@ -30,8 +30,10 @@
 #include "engine/core/parallel.hpp"
 #include "engine/core/spatial_order.hpp"
 #include "engine/core/timer.hpp"
+#include "engine/metamesh/face_grid.hpp"
 #include "engine/simplify/quadric.hpp"
 #include "kernels/predicates.hpp"
+#include "kernels/tri_tri.hpp"
 
 namespace mm {
 namespace {
@@ -42,7 +44,7 @@ constexpr double kTrustedShape = 1e-3;      // faces whose normal is trusted for
 constexpr double kPassShare = 0.125;        // a pass takes at most this share of the live vertices
 constexpr int32_t kMinPass = 256;
 
-enum Outcome : uint8_t { kAccepted, kLink, kSphere, kShape, kFold, kError };
+enum Outcome : uint8_t { kAccepted, kLink, kSphere, kShape, kFold, kError, kIntersect };
 
 uint32_t cost_bits(double cost) {
   const float c = std::isfinite(cost) ? static_cast<float>(std::max(cost, 0.0)) : FLT_MAX;
@@ -75,6 +77,8 @@ struct Scratch {
   std::vector<Vec3> spoke, plane[2];   // spoke plane normals on the sphere; new face unit normals
   std::vector<Vec3> side[2];           // in-plane edge normals of the new faces (inward)
   std::vector<std::pair<int32_t, int32_t>> moved;  // (point, fan index)
+  std::vector<Tri> fresh;              // the new faces
+  std::vector<int32_t> near;           // grid candidates
 };
 
 class TwoEnded {
@@ -138,6 +142,23 @@ class TwoEnded {
     mm::for_range(exec.serial, int32_t{0}, static_cast<int32_t>(twin_.size()), 8192, [&](int32_t lo, int32_t hi) {
       for (int32_t h = lo; h < hi; ++h) cost_[h] = cost_of(h);
     });
+    for (int e = 0; e < 2; ++e) area_[e] = area[e];
+    rebuild_grids(static_cast<int64_t>(F_.size()));
+  }
+
+  // Grids of the live faces with cells of about twice the mean edge length (from the area and the face
+  // count), made again whenever the mesh has lost a third of its faces since, so that neither the cells
+  // outgrow the faces nor old entries pile up.
+  void rebuild_grids(int64_t faces) {
+    grid_faces_ = faces;
+    grid_.clear(), pass_grid_.clear();
+    for (int e = 0; e < 2; ++e) {
+      const double cell = 2 * std::sqrt(2 * area_[e] / static_cast<double>(faces));
+      grid_.emplace_back(cell);
+      pass_grid_.emplace_back(cell);
+      for (int32_t f = 0; f < static_cast<int32_t>(F_.size()); ++f)
+        if (!fdead_[f]) insert(e, f, grid_[e]);
+    }
   }
 
   void run(TwoEndedReport& r) {
@@ -184,11 +205,26 @@ class TwoEnded {
         continue;
       }
       ++r.passes;
+      if (3 * (2 * static_cast<int64_t>(alive) - 4) < 2 * grid_faces_) rebuild_grids(2 * static_cast<int64_t>(alive) - 4);
+      // The checks side by side (their stars are disjoint; against the mesh as the pass found it), then
+      // in order: the new faces against those of the collapses applied before them in this pass, and the
+      // collapse itself.
       outcome.assign(taken.size(), kAccepted);
+      if (scratch_.size() < taken.size()) scratch_.resize(taken.size());
       mm::for_range(exec_.serial, size_t{0}, taken.size(), 16, [&](size_t lo, size_t hi) {
-        Scratch s;
-        for (size_t i = lo; i < hi; ++i) outcome[i] = try_collapse(taken[i], s);
+        for (size_t i = lo; i < hi; ++i) outcome[i] = check(taken[i], scratch_[i]);
       });
+      pass_grid_[0].clear(), pass_grid_[1].clear();
+      for (size_t i = 0; i < taken.size(); ++i) {
+        if (outcome[i] != kAccepted) continue;
+        if (!intersection_free(taken[i], scratch_[i], pass_grid_.data())) {
+          outcome[i] = kIntersect;
+          continue;
+        }
+        collapse(taken[i], scratch_[i]);
+        for (int e = 0; e < 2; ++e)
+          for (int32_t x : scratch_[i].fan) insert(e, x / 3, grid_[e]), insert(e, x / 3, pass_grid_[e]);
+      }
       dirty_.clear();
       again.clear();
       for (size_t i = 0; i < taken.size(); ++i) {
@@ -200,6 +236,7 @@ class TwoEnded {
           case kShape: ++r.refused_shape; break;
           case kFold: ++r.refused_fold; break;
           case kError: ++r.refused_error; break;
+          case kIntersect: ++r.refused_intersection; break;
         }
         if (outcome[i] == kError) {  // its dearer directions would move the surface more: all wait
           around(from(h), [&](int32_t x) { refused_[x] = 1; });
@@ -538,13 +575,54 @@ class TwoEnded {
     return best;
   }
 
-  Outcome try_collapse(int32_t h, Scratch& s) {
+  // Every check but the one against this pass's other collapses.
+  Outcome check(int32_t h, Scratch& s) const {
     if (!link_ok(h, s)) return kLink;
     const Outcome o = fan_check(h, s);
     if (o != kAccepted) return o;
     if (!error_ok(h, s)) return kError;
-    collapse(h, s);
-    return kAccepted;
+    return intersection_free(h, s, grid_.data()) ? kAccepted : kIntersect;
+  }
+
+  void insert(int e, int32_t f, FaceGrid& grid) const {
+    const Tri& t = F_[f];
+    const Vec3 &a = P_[e][t[0]], &b = P_[e][t[1]], &c = P_[e][t[2]];
+    grid.insert(f, a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c));
+  }
+
+  // No face of v's new fan (s.fan) meets, at either end, a face outside u's old star other than by a
+  // shared vertex or edge (kernels/tri_tri.hpp faces_intersect, CGAL's rule, exact), nor a non-adjacent
+  // face of the fan itself. The candidates come from the grids (one per end).
+  bool intersection_free(int32_t h, Scratch& s, const FaceGrid* grid) const {
+    const int32_t u = from(h), v = to(h), j = static_cast<int32_t>(s.fan.size());
+    for (int e = 0; e < 2; ++e) {
+      const Vec3* P = P_[e].data();
+      s.fresh.resize(j);
+      for (int32_t i = 0; i < j; ++i) {
+        s.fresh[i] = {v, to(s.fan[i]), to(next(s.fan[i]))};
+        if (collinear(P[s.fresh[i][0]], P[s.fresh[i][1]], P[s.fresh[i][2]])) return false;
+      }
+      for (int32_t i = 0; i < j; ++i)
+        for (int32_t k = i + 2; k < j; ++k)
+          if (faces_intersect(P, s.fresh[i], s.fresh[k])) return false;
+      for (int32_t i = 0; i < j; ++i) {
+        const Tri& t = s.fresh[i];
+        const Vec3 lo = P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]), hi = P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]);
+        s.near.clear();
+        grid[e].query(lo, hi, [&](int32_t f) { s.near.push_back(f); });
+        std::sort(s.near.begin(), s.near.end());
+        s.near.erase(std::unique(s.near.begin(), s.near.end()), s.near.end());
+        for (int32_t f : s.near) {
+          const Tri& g = F_[f];
+          if (fdead_[f] || g[0] == u || g[1] == u || g[2] == u) continue;  // dead, or replaced by the fan
+          const Vec3 glo = P[g[0]].cwiseMin(P[g[1]]).cwiseMin(P[g[2]]), ghi = P[g[0]].cwiseMax(P[g[1]]).cwiseMax(P[g[2]]);
+          if ((glo.array() > hi.array()).any() || (ghi.array() < lo.array()).any()) continue;
+          if (collinear(P[g[0]], P[g[1]], P[g[2]])) continue;  // a degenerate face meets nothing by this rule
+          if (faces_intersect(P, t, g)) return false;
+        }
+      }
+    }
+    return true;
   }
 
   void collapse(int32_t h, const Scratch& s) {
@@ -591,6 +669,10 @@ class TwoEnded {
   uint32_t tick_ = 0;
   std::vector<uint64_t> heap_, queued_;  // min-heap of (cost bits << 32 | halfedge); each vertex's live key
   std::vector<Point> pts_;
+  std::vector<FaceGrid> grid_, pass_grid_;  // per end: the faces since the last rebuild; this pass's
+  int64_t grid_faces_ = 0;                  // faces at the last rebuild
+  double area_[2] = {0, 0};                 // of the overlay at each end (normalized)
+  std::vector<Scratch> scratch_;            // per candidate of a pass
 };
 
 }  // namespace

@@ -12,6 +12,8 @@
 //     spherical embedding stays a valid bijection;
 //   - at t = 0 or t = 1 an edge of the new fan folds (unit normals' dot below fold_dot), or a new face is
 //     a needle (shape below min_shape, unless no better than the face it replaces was);
+//   - at t = 0 or t = 1 a new face meets another face other than at a shared vertex or edge (exact,
+//     CGAL's rule; kernels/tri_tri.hpp), so the morph mesh intersects itself only where an input does;
 //   - at t = 0 or t = 1 an overlay vertex removed so far lies farther than tolerance x (that end's bbox
 //     diagonal) from the face that now covers it on the sphere. Every removed vertex stays attached to
 //     the face whose spherical triangle holds it, so this bounds the distance from every input vertex
@@ -38,7 +40,8 @@ struct TwoEndedOptions {
 
 struct TwoEndedReport {
   int64_t vertices_before = 0, vertices = 0, faces = 0, collapses = 0;
-  int64_t refused_link = 0, refused_sphere = 0, refused_shape = 0, refused_fold = 0, refused_error = 0;
+  int64_t refused_link = 0, refused_sphere = 0, refused_shape = 0, refused_fold = 0, refused_error = 0,
+          refused_intersection = 0;
   int32_t passes = 0, retries = 0;
   double max_error_source = 0.0, max_error_target = 0.0;  // largest attached-vertex distance, / diagonal
   double seconds = 0.0;

@@ -13,7 +13,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(OverlayReport, vertices, faces, source_vertic
                                    coincident_vertices, vertices_on_edges, seconds_locate, seconds_trace,
                                    seconds_cells, seconds_total)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TwoEndedReport, vertices_before, vertices, faces, collapses, refused_link,
-                                   refused_sphere, refused_shape, refused_fold, refused_error, passes, retries, max_error_source,
+                                   refused_sphere, refused_shape, refused_fold, refused_error,
+                                   refused_intersection, passes, retries, max_error_source,
                                    max_error_target, seconds)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(MetameshReport, vertices, faces, source_vertices, target_vertices, red_splits,
                                    green_splits, refused_splits, walked_points, depth, faces_over, error_rounds,
