@@ -58,7 +58,7 @@ endfunction()
 
 mm_add_module(core     KERNELS predicates DEPS Eigen3::Eigen TBB::tbb)
 mm_add_module(io       DEPS mm_core)
-mm_add_module(check    DEPS mm_core embree nanoflann::nanoflann)
+mm_add_module(check    KERNELS defects tri_tri DEPS mm_core embree nanoflann::nanoflann)
 mm_add_module(gen      DEPS mm_core)
 mm_add_module(simplify DEPS mm_core)
 mm_add_module(sphere   KERNELS flatten split relax DEPS mm_simplify mm_check embree)

@@ -1,0 +1,141 @@
+// Exact closed triangle / segment intersection tests from orient3d and a projected orient2d (see
+// tri_tri.hpp). The 3D cases:
+// - a segment against a triangle: the endpoints' sides of the triangle's plane; if it crosses or touches
+//   the plane at one point, the signs of the segment's line against the three edges (Pluecker) decide;
+//   if it lies in the plane, the 2D test;
+// - two triangles, not coplanar: they meet iff an edge of one meets the other (the ends of their common
+//   segment on the planes' line lie on an edge of one of them); coplanar: iff a corner of one lies in the
+//   other or two edges meet.
+#include "kernels/tri_tri.hpp"
+
+#include <algorithm>
+
+#include "kernels/predicates.hpp"
+
+namespace mm {
+namespace {
+
+// The two coordinates a plane is projected on.
+struct Plane2 {
+  int i, j;
+};
+
+// Sign of the orientation of (a, b, c) projected on (P.i, P.j): det [[a_i a_j 1] [b_i b_j 1] [c_i c_j 1]],
+// +1 counter-clockwise. Exact: orient_sphere of the lifted points (the ones are exact in every product).
+int orient2(const Vec3& a, const Vec3& b, const Vec3& c, Plane2 P) {
+  return orient_sphere(Vec3(a[P.i], a[P.j], 1.0), Vec3(b[P.i], b[P.j], 1.0), Vec3(c[P.i], c[P.j], 1.0));
+}
+
+// The projection of CGAL's coplanar_orientation for the plane of (a, b, c), not collinear: the first of
+// xy, yz, xz in which the triangle is not collinear (so it is one-to-one on the plane).
+Plane2 projection(const Vec3& a, const Vec3& b, const Vec3& c) {
+  if (orient2(a, b, c, {0, 1}) != 0) return {0, 1};
+  if (orient2(a, b, c, {1, 2}) != 0) return {1, 2};
+  return {0, 2};
+}
+
+// p, collinear with a != b in the plane, lies on the closed segment [a, b].
+bool between2(const Vec3& a, const Vec3& b, const Vec3& p, Plane2 P) {
+  for (int k : {P.i, P.j})
+    if (p[k] < std::min(a[k], b[k]) || p[k] > std::max(a[k], b[k])) return false;
+  return true;
+}
+
+// Closed segments [p, q] and [r, s] of one plane meet (p != q, r != s).
+bool segments_meet2(const Vec3& p, const Vec3& q, const Vec3& r, const Vec3& s, Plane2 P) {
+  const int o1 = orient2(p, q, r, P), o2 = orient2(p, q, s, P);
+  const int o3 = orient2(r, s, p, P), o4 = orient2(r, s, q, P);
+  if (o1 * o2 < 0 && o3 * o4 < 0) return true;
+  return (o1 == 0 && between2(p, q, r, P)) || (o2 == 0 && between2(p, q, s, P)) ||
+         (o3 == 0 && between2(r, s, p, P)) || (o4 == 0 && between2(r, s, q, P));
+}
+
+// A triangle of the plane, with its orientation sign in the projection.
+struct Tri2 {
+  const Vec3 *a, *b, *c;
+  Plane2 P;
+  int sign;
+
+  Tri2(const Vec3& a_, const Vec3& b_, const Vec3& c_) : a(&a_), b(&b_), c(&c_), P(projection(a_, b_, c_)) {
+    sign = orient2(a_, b_, c_, P);
+  }
+  bool contains(const Vec3& p) const {  // closed
+    return orient2(*a, *b, p, P) * sign >= 0 && orient2(*b, *c, p, P) * sign >= 0 &&
+           orient2(*c, *a, p, P) * sign >= 0;
+  }
+  bool meets_segment(const Vec3& p, const Vec3& q) const {
+    return contains(p) || contains(q) || segments_meet2(p, q, *a, *b, P) || segments_meet2(p, q, *b, *c, P) ||
+           segments_meet2(p, q, *c, *a, P);
+  }
+};
+
+bool same_strict_sign(const int (&d)[3]) {
+  return (d[0] > 0 && d[1] > 0 && d[2] > 0) || (d[0] < 0 && d[1] < 0 && d[2] < 0);
+}
+
+// Triangle (a, b, c) against segment [p, q], given sp, sq = orient3d(a, b, c, p), orient3d(a, b, c, q).
+bool segment_meets(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p, const Vec3& q, int sp, int sq) {
+  if (sp == sq && sp != 0) return false;  // both strictly on one side of the plane
+  if (sp == 0 && sq == 0) return Tri2(a, b, c).meets_segment(p, q);
+  // The line pq meets the plane at one point of the segment: inside the closed triangle iff the line
+  // passes no edge on the wrong side.
+  const int s1 = orient3d(p, q, a, b), s2 = orient3d(p, q, b, c), s3 = orient3d(p, q, c, a);
+  return !((s1 > 0 || s2 > 0 || s3 > 0) && (s1 < 0 || s2 < 0 || s3 < 0));
+}
+
+int index_in(const Tri& t, int32_t v) { return t[0] == v ? 0 : t[1] == v ? 1 : t[2] == v ? 2 : -1; }
+
+}  // namespace
+
+bool collinear(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return orient2(a, b, c, {0, 1}) == 0 && orient2(a, b, c, {1, 2}) == 0 && orient2(a, b, c, {0, 2}) == 0;
+}
+
+bool triangle_segment_intersect(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p, const Vec3& q) {
+  // Disjoint bounding boxes first (exact comparisons): most segments near a triangle miss its box.
+  const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+  if ((p.cwiseMax(q).array() < lo.array()).any() || (p.cwiseMin(q).array() > hi.array()).any()) return false;
+  return segment_meets(a, b, c, p, q, orient3d(a, b, c, p), orient3d(a, b, c, q));
+}
+
+bool triangles_intersect(const Vec3 (&t)[3], const Vec3 (&u)[3]) {
+  int d[3], e[3];
+  for (int k = 0; k < 3; ++k) d[k] = orient3d(t[0], t[1], t[2], u[k]);
+  if (same_strict_sign(d)) return false;
+  for (int k = 0; k < 3; ++k) e[k] = orient3d(u[0], u[1], u[2], t[k]);
+  if (same_strict_sign(e)) return false;
+  if (d[0] == 0 && d[1] == 0 && d[2] == 0) {  // coplanar
+    const Tri2 T(t[0], t[1], t[2]), U(u[0], u[1], u[2]);
+    for (int k = 0; k < 3; ++k)
+      if (T.meets_segment(u[k], u[(k + 1) % 3]) || U.contains(t[k])) return true;
+    return false;
+  }
+  for (int k = 0; k < 3; ++k) {
+    const int l = (k + 1) % 3;
+    if (segment_meets(t[0], t[1], t[2], u[k], u[l], d[k], d[l])) return true;
+    if (segment_meets(u[0], u[1], u[2], t[k], t[l], e[k], e[l])) return true;
+  }
+  return false;
+}
+
+bool faces_intersect(const Vec3* V, const Tri& f, const Tri& g) {
+  for (int k = 0; k < 3; ++k) {  // a shared edge: only a flat fold counts
+    const int kp = index_in(g, f[k]), kq = index_in(g, f[(k + 1) % 3]);
+    if (kp < 0 || kq < 0) continue;
+    const Vec3 &p = V[f[k]], &q = V[f[(k + 1) % 3]], &r = V[f[(k + 2) % 3]], &s = V[g[3 - kp - kq]];
+    if (orient3d(p, q, r, s) != 0) return false;
+    const Plane2 P = projection(p, q, r);
+    return orient2(p, q, r, P) * orient2(p, q, s, P) > 0;
+  }
+  for (int i = 0; i < 3; ++i) {  // a shared vertex: the opposite edges against the other face
+    const int j = index_in(g, f[i]);
+    if (j < 0) continue;
+    const Vec3 &f1 = V[f[(i + 1) % 3]], &f2 = V[f[(i + 2) % 3]], &g1 = V[g[(j + 1) % 3]], &g2 = V[g[(j + 2) % 3]];
+    return triangle_segment_intersect(V[f[0]], V[f[1]], V[f[2]], g1, g2) ||
+           triangle_segment_intersect(V[g[0]], V[g[1]], V[g[2]], f1, f2);
+  }
+  const Vec3 t[3] = {V[f[0]], V[f[1]], V[f[2]]}, u[3] = {V[g[0]], V[g[1]], V[g[2]]};
+  return triangles_intersect(t, u);
+}
+
+}  // namespace mm
