@@ -90,6 +90,11 @@ foreach(src IN LISTS test_srcs)
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
+# CGAL (header-only, Debian libcgal-dev) is the independent oracle of the self-intersection count, in
+# that one test only: the engine never uses it.
+find_package(CGAL REQUIRED)
+target_link_libraries(test_check_intersections_cgal PRIVATE CGAL::CGAL)
+
 # Benchmarks: bench/bench_<module>_*.cpp, linked like the tests.
 if(MM_BUILD_BENCH)
   file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)
