@@ -1,13 +1,16 @@
 // metamorph info FILE [--json]: mesh statistics and whether the file is a valid morph input (closed,
-// 2-manifold, genus 0, Paper section 1), with every problem found. Exit status: 0 valid, 2 invalid,
+// 2-manifold, genus 0, Paper section 1), with every problem found, and the surface defects (folded edges,
+// self-intersecting face pairs) when every face indexes finite vertices. Exit status: 0 valid, 2 invalid,
 // 1 unreadable (mm::ReadError, mapped by main).
 #include <nlohmann/json.hpp>
 
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli/commands.hpp"
 #include "engine/check/analyze.hpp"
+#include "engine/check/surface_defects.hpp"
 #include "engine/core/mesh.hpp"
 #include "engine/io/mesh_io.hpp"
 
@@ -20,7 +23,9 @@ struct InfoArgs {
   Exec exec;
 };
 
-nlohmann::json to_json(const std::string& file, const MeshStats& s) {
+using Defects = std::optional<SurfaceDefects>;
+
+nlohmann::json to_json(const std::string& file, const MeshStats& s, const Defects& d) {
   auto vec = [](const Vec3& p) { return nlohmann::json::array({p[0], p[1], p[2]}); };
   auto edge = [](const std::array<int32_t, 2>& e) { return nlohmann::json::array({e[0], e[1]}); };
   nlohmann::json j;
@@ -43,13 +48,15 @@ nlohmann::json to_json(const std::string& file, const MeshStats& s) {
   j["euler_characteristic"] = s.euler;
   j["genus"] = s.genus >= 0 ? nlohmann::json(s.genus) : nlohmann::json(nullptr);
   j["closed_manifold"] = s.closed_manifold;
+  j["folded_edges"] = d ? nlohmann::json(d->folded_edges) : nlohmann::json(nullptr);
+  j["self_intersecting_pairs"] = d ? nlohmann::json(d->self_intersecting_pairs) : nlohmann::json(nullptr);
   j["valid_morph_input"] = s.valid_morph_input;
   j["problems"] = s.problems;
   j["notes"] = s.notes;
   return j;
 }
 
-void print_text(const std::string& file, const MeshStats& s) {
+void print_text(const std::string& file, const MeshStats& s, const Defects& d) {
   std::cout << file << "\n"
             << "  vertices     " << s.vertices << "\n"
             << "  faces        " << s.faces << "\n"
@@ -66,7 +73,13 @@ void print_text(const std::string& file, const MeshStats& s) {
             << "  euler        " << s.euler << "\n"
             << "  genus        " << (s.genus >= 0 ? std::to_string(s.genus) : "undefined (not a closed oriented manifold)")
             << "\n"
-            << "  manifold     " << (s.closed_manifold ? "closed, 2-manifold, consistently oriented" : "no") << "\n"
+            << "  surface      ";
+  if (d)
+    std::cout << d->folded_edges << " folded edges (face normals' dot product below " << kFoldDotThreshold << "), "
+              << d->self_intersecting_pairs << " self-intersecting face pairs\n";
+  else
+    std::cout << "not measured (a face index out of range or a non-finite vertex)\n";
+  std::cout << "  manifold     " << (s.closed_manifold ? "closed, 2-manifold, consistently oriented" : "no") << "\n"
             << "  morph input  " << (s.valid_morph_input ? "valid" : "INVALID") << "\n";
   for (const std::string& p : s.problems) std::cout << "  problem: " << p << "\n";
   for (const std::string& n : s.notes) std::cout << "  note: " << n << "\n";
@@ -74,9 +87,12 @@ void print_text(const std::string& file, const MeshStats& s) {
 
 int run(const InfoArgs& a) {
   ThreadScope threads(a.exec);
-  const MeshStats s = analyze_mesh(read_mesh(a.file));
-  if (a.json) std::cout << to_json(a.file, s).dump(2) << "\n";
-  else print_text(a.file, s);
+  const TriMesh mesh = read_mesh(a.file);
+  const MeshStats s = analyze_mesh(mesh);
+  Defects d;
+  if (s.out_of_range_faces == 0 && s.nonfinite_vertices == 0) d = surface_defects(mesh.V, mesh.F, a.exec);
+  if (a.json) std::cout << to_json(a.file, s, d).dump(2) << "\n";
+  else print_text(a.file, s, d);
   return s.valid_morph_input ? 0 : 2;
 }
 

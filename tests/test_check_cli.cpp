@@ -1,5 +1,6 @@
 // `metamorph info`: exit status 0 on a valid file, 2 on an invalid one (with the problem printed),
-// 1 on an unreadable one; --json output parses and agrees with the exit status.
+// 1 on an unreadable one; --json output parses and agrees with the exit status; the surface defects
+// printed and in the JSON.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -72,4 +73,32 @@ TEST_F(InfoCli, JsonAgreesWithExitStatus) {
   }
   const nlohmann::json t = nlohmann::json::parse(info("--json " + data("torus.obj")).out);
   EXPECT_EQ(t["genus"].get<int>(), 1);
+}
+
+TEST_F(InfoCli, ReportsFoldedEdgesAndSelfIntersectingPairs) {
+  // A closed pillow: one triangle and its reverse, folded flat onto each other (3 folded edges, 1 pair).
+  const std::string pillow = (std::filesystem::temp_directory_path() / "mm_check_cli_pillow.obj").string();
+  {
+    std::ofstream f(pillow);
+    f << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 3 2\n";
+  }
+  const CliRun text = info(pillow);
+  EXPECT_NE(text.out.find("3 folded edges"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("1 self-intersecting face pairs"), std::string::npos) << text.out;
+  const nlohmann::json j = nlohmann::json::parse(info("--json " + pillow).out);
+  EXPECT_EQ(j["folded_edges"].get<int>(), 3);
+  EXPECT_EQ(j["self_intersecting_pairs"].get<int>(), 1);
+  // With a non-finite vertex nothing is measured: null, and the text says so.
+  {
+    std::ofstream f(pillow);
+    f << "v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 3 2\n";
+  }
+  const nlohmann::json n = nlohmann::json::parse(info("--json " + pillow).out);
+  EXPECT_TRUE(n["folded_edges"].is_null());
+  EXPECT_TRUE(n["self_intersecting_pairs"].is_null());
+  EXPECT_NE(info(pillow).out.find("not measured"), std::string::npos);
+  std::filesystem::remove(pillow);
+  const nlohmann::json o = nlohmann::json::parse(info("--json " + data("octahedron.obj")).out);
+  EXPECT_EQ(o["folded_edges"].get<int>(), 0);
+  EXPECT_EQ(o["self_intersecting_pairs"].get<int>(), 0);
 }
