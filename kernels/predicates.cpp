@@ -1,6 +1,7 @@
-// Exact orientation predicates, Shewchuk 1997: floating-point filter, then exact expansions.
-// An expansion is a sum of doubles, non-overlapping and increasing in magnitude; its sign is the sign
-// of its most significant non-zero component.
+// Exact orientation predicates, Shewchuk 1997: floating-point filter, then the determinant as an exact
+// sum of products (two_product), whose sign is decided by a compensated sum with an error bound, or,
+// for (nearly) exact zeros, by an expansion. An expansion is a sum of doubles, non-overlapping and
+// increasing in magnitude; its sign is the sign of its most significant non-zero component.
 #include "kernels/predicates.hpp"
 
 #include <cmath>
@@ -22,17 +23,19 @@ inline void two_product(double a, double b, double& p, double& e) {
   e = std::fma(a, b, -p);
 }
 
-// Adds x into expansion e[0..n) in place (grow-expansion); returns the new length (n + 1).
+// Adds x into expansion e[0..n) in place (grow-expansion with zero elimination); returns the new length
+// (at most n + 1).
 inline int grow(double* e, int n, double x) {
   double q = x;
+  int k = 0;
   for (int i = 0; i < n; ++i) {
     double s, err;
     two_sum(q, e[i], s, err);
-    e[i] = err;
+    if (err != 0.0) e[k++] = err;
     q = s;
   }
-  e[n] = q;
-  return n + 1;
+  if (q != 0.0) e[k++] = q;
+  return k;
 }
 
 inline int sign_of(const double* e, int n) {
@@ -41,28 +44,63 @@ inline int sign_of(const double* e, int n) {
   return 0;
 }
 
-// Adds the exact product s*a*b*c (s = +1 or -1) into expansion e.
-inline int add_triple(double* e, int n, double s, double a, double b, double c) {
+// Appends the exact product s*a*b*c (s = +1 or -1) as 4 terms.
+inline int add_triple(double* t, int n, double s, double a, double b, double c) {
   double p, q;
   two_product(a, b, p, q);
-  double p1, e1, p2, e2;
-  two_product(p, c, p1, e1);
-  two_product(q, c, p2, e2);
-  n = grow(e, n, s * e2);
-  n = grow(e, n, s * p2);
-  n = grow(e, n, s * e1);
-  return grow(e, n, s * p1);
+  two_product(p, c, t[n], t[n + 1]);
+  two_product(q, c, t[n + 2], t[n + 3]);
+  for (int i = n; i < n + 4; ++i) t[i] *= s;
+  return n + 4;
 }
 
-// Adds det[a b c] exactly into e (24 components).
-inline int add_det(double* e, int n, const double* a, const double* b, const double* c) {
-  n = add_triple(e, n, +1, a[0], b[1], c[2]);
-  n = add_triple(e, n, -1, a[0], b[2], c[1]);
-  n = add_triple(e, n, +1, a[1], b[2], c[0]);
-  n = add_triple(e, n, -1, a[1], b[0], c[2]);
-  n = add_triple(e, n, +1, a[2], b[0], c[1]);
-  n = add_triple(e, n, -1, a[2], b[1], c[0]);
+// Appends det[a b c] exactly as 24 terms.
+inline int add_det(double* t, int n, const double* a, const double* b, const double* c) {
+  n = add_triple(t, n, +1, a[0], b[1], c[2]);
+  n = add_triple(t, n, -1, a[0], b[2], c[1]);
+  n = add_triple(t, n, +1, a[1], b[2], c[0]);
+  n = add_triple(t, n, -1, a[1], b[0], c[2]);
+  n = add_triple(t, n, +1, a[2], b[0], c[1]);
+  n = add_triple(t, n, -1, a[2], b[1], c[0]);
   return n;
+}
+
+// Sign of the exact sum of t[0..n) (n <= 192), in linear passes: first Sum2 (Ogita, Rump & Oishi,
+// "Accurate sum and dot product", 2005: cascaded two_sum with the errors summed; |result - sum| <=
+// u |sum| + gamma_{n-1}^2 sum |t_i|, Prop. 4.5), whose sign is the exact one when |result| exceeds the
+// second term (taken with a margin: 1.1 (n u)^2 times the computed sum of magnitudes). That decides all
+// but (nearly) exact zeros. Those are distilled: each pass replaces the terms by the two_sum cascade's
+// errors and its sum, which add up to the same value exactly, until the sum outweighs all the errors (or
+// everything is zero); after a few passes, an expansion decides.
+inline int sign_of_sum(double* t, int n) {
+  double s = 0.0, c = 0.0, mag = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double e;
+    two_sum(s, t[i], s, e);
+    c += e;
+    mag += std::abs(t[i]);
+  }
+  const double r = s + c, u = 0x1p-53 * n, bound = 1.1 * u * u * mag;
+  if (r > bound) return 1;
+  if (-r > bound) return -1;
+  for (int pass = 0; pass < 6; ++pass) {
+    int m = 0;  // one cascade, zeros dropped; t[m - 1] holds the sum
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      double e;
+      two_sum(sum, t[i], sum, e);
+      if (e != 0.0) t[m++] = e;
+    }
+    double rest = 0.0;
+    for (int i = 0; i < m; ++i) rest += std::abs(t[i]);
+    if (std::abs(sum) > rest * (1.0 + 0x1p-50 * (m + 1))) return sum > 0.0 ? 1 : (sum < 0.0 ? -1 : 0);
+    t[m++] = sum;
+    n = m;
+  }
+  double e[193];
+  int m = 0;
+  for (int i = 0; i < n; ++i) m = grow(e, m, t[i]);
+  return sign_of(e, m);
 }
 
 // Relative error bound of the double evaluation of a 3x3 determinant against its permanent.
@@ -71,9 +109,8 @@ constexpr double kDetBound = 1.2e-15;
 }  // namespace
 
 int orient_sphere_exact(const Vec3& a, const Vec3& b, const Vec3& c) {
-  double e[24];
-  const int n = add_det(e, 0, a.data(), b.data(), c.data());
-  return sign_of(e, n);
+  double t[24];
+  return sign_of_sum(t, add_det(t, 0, a.data(), b.data(), c.data()));
 }
 
 int orient_sphere(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -96,11 +133,15 @@ int orient3d_exact(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   const Vec3* p[3] = {&a, &b, &c};
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k) two_sum((*p[r])[k], -d[k], hi[r][k], lo[r][k]);
-  double e[8 * 24];
+  // A determinant with an all-zero row adds nothing (the differences are often exact: Sterbenz).
+  bool zero[3];
+  for (int r = 0; r < 3; ++r) zero[r] = lo[r][0] == 0.0 && lo[r][1] == 0.0 && lo[r][2] == 0.0;
+  double t[8 * 24];
   int n = 0;
   for (int m = 0; m < 8; ++m)
-    n = add_det(e, n, (m & 1) ? lo[0] : hi[0], (m & 2) ? lo[1] : hi[1], (m & 4) ? lo[2] : hi[2]);
-  return sign_of(e, n);
+    if (!((m & 1) && zero[0]) && !((m & 2) && zero[1]) && !((m & 4) && zero[2]))
+      n = add_det(t, n, (m & 1) ? lo[0] : hi[0], (m & 2) ? lo[1] : hi[1], (m & 4) ? lo[2] : hi[2]);
+  return sign_of_sum(t, n);
 }
 
 int orient3d(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
