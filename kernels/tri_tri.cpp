@@ -9,6 +9,7 @@
 #include "kernels/tri_tri.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "kernels/predicates.hpp"
 
@@ -21,8 +22,14 @@ struct Plane2 {
 };
 
 // Sign of the orientation of (a, b, c) projected on (P.i, P.j): det [[a_i a_j 1] [b_i b_j 1] [c_i c_j 1]],
-// +1 counter-clockwise. Exact: orient_sphere of the lifted points (the ones are exact in every product).
-int orient2(const Vec3& a, const Vec3& b, const Vec3& c, Plane2 P) {
+// +1 counter-clockwise. A filter (Shewchuk's orient2d bound (3 + 16u) u, taken as 4e-16, times the sum of
+// the two products' magnitudes), then exactly: orient_sphere of the lifted points (the ones are exact in
+// every product).
+inline int orient2(const Vec3& a, const Vec3& b, const Vec3& c, Plane2 P) {
+  const double l = (a[P.i] - c[P.i]) * (b[P.j] - c[P.j]), r = (a[P.j] - c[P.j]) * (b[P.i] - c[P.i]);
+  const double det = l - r, bound = 4e-16 * (std::abs(l) + std::abs(r));
+  if (det > bound) return 1;
+  if (-det > bound) return -1;
   return orient_sphere(Vec3(a[P.i], a[P.j], 1.0), Vec3(b[P.i], b[P.j], 1.0), Vec3(c[P.i], c[P.j], 1.0));
 }
 
@@ -56,7 +63,11 @@ struct Tri2 {
   Plane2 P;
   int sign;
 
-  Tri2(const Vec3& a_, const Vec3& b_, const Vec3& c_) : a(&a_), b(&b_), c(&c_), P(projection(a_, b_, c_)) {
+  // In CGAL's projection of its plane (the triangle not collinear).
+  Tri2(const Vec3& a_, const Vec3& b_, const Vec3& c_) : Tri2(a_, b_, c_, projection(a_, b_, c_)) {}
+  // In any projection. If the triangle projects to a segment or a point (sign 0), contains() is always
+  // true: a projection proves only that two sets are apart, so the answer stays on the safe side.
+  Tri2(const Vec3& a_, const Vec3& b_, const Vec3& c_, Plane2 P_) : a(&a_), b(&b_), c(&c_), P(P_) {
     sign = orient2(a_, b_, c_, P);
   }
   bool contains(const Vec3& p) const {  // closed
@@ -69,8 +80,57 @@ struct Tri2 {
   }
 };
 
+// orient3d(a, b, c, p) for many p: the minors of b - a and c - a once, then per point the determinant
+// det[a - p, b - a, c - a] (equal to orient3d's) as a dot product, with the forward error bound of a
+// determinant of rounded differences (as orient3d's filter: Shewchuk's (7 + 56u) u times the permanent,
+// taken as 2e-15); undecided signs go to orient3d_exact.
+class PlaneSide {
+ public:
+  PlaneSide(const Vec3& a, const Vec3& b, const Vec3& c) : a_(a), b_(b), c_(c) {
+    const Vec3 u = b - a, w = c - a;
+    for (int k = 0; k < 3; ++k) {
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      const double m1 = u[i] * w[j], m2 = u[j] * w[i];
+      n_[k] = m1 - m2;
+      np_[k] = std::abs(m1) + std::abs(m2);
+    }
+  }
+  static constexpr int kUndecided = 2;
+
+  // +1 or -1 when the filter is sure, else kUndecided (never 0).
+  int filtered(const Vec3& p) const {
+    const Vec3 e = a_ - p;
+    const double det = e[0] * n_[0] + e[1] * n_[1] + e[2] * n_[2];
+    const double bound = 2.0e-15 * (std::abs(e[0]) * np_[0] + std::abs(e[1]) * np_[1] + std::abs(e[2]) * np_[2]);
+    if (det > bound) return 1;
+    if (-det > bound) return -1;
+    return kUndecided;
+  }
+  int exact(const Vec3& p) const { return orient3d_exact(a_, b_, c_, p); }
+  // The drop-axis projection of the largest normal component (for the projected shortcut).
+  Plane2 dominant() const {
+    const int k = std::abs(n_[0]) >= std::abs(n_[1]) ? (std::abs(n_[0]) >= std::abs(n_[2]) ? 0 : 2)
+                                                     : (std::abs(n_[1]) >= std::abs(n_[2]) ? 1 : 2);
+    return {(k + 1) % 3, (k + 2) % 3};
+  }
+
+ private:
+  const Vec3 &a_, &b_, &c_;
+  double n_[3], np_[3];
+};
+
+// All three signs decided and equal.
 bool same_strict_sign(const int (&d)[3]) {
-  return (d[0] > 0 && d[1] > 0 && d[2] > 0) || (d[0] < 0 && d[1] < 0 && d[2] < 0);
+  return (d[0] == 1 && d[1] == 1 && d[2] == 1) || (d[0] == -1 && d[1] == -1 && d[2] == -1);
+}
+
+bool any_undecided(const int (&d)[3]) {
+  return d[0] == PlaneSide::kUndecided || d[1] == PlaneSide::kUndecided || d[2] == PlaneSide::kUndecided;
+}
+
+void decide(const PlaneSide& side, const Vec3* const (&p)[3], int (&d)[3]) {
+  for (int k = 0; k < 3; ++k)
+    if (d[k] == PlaneSide::kUndecided) d[k] = side.exact(*p[k]);
 }
 
 // Triangle (a, b, c) against segment [p, q], given sp, sq = orient3d(a, b, c, p), orient3d(a, b, c, q).
@@ -95,15 +155,36 @@ bool triangle_segment_intersect(const Vec3& a, const Vec3& b, const Vec3& c, con
   // Disjoint bounding boxes first (exact comparisons): most segments near a triangle miss its box.
   const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
   if ((p.cwiseMax(q).array() < lo.array()).any() || (p.cwiseMin(q).array() > hi.array()).any()) return false;
-  return segment_meets(a, b, c, p, q, orient3d(a, b, c, p), orient3d(a, b, c, q));
+  const PlaneSide side(a, b, c);
+  int sp = side.filtered(p), sq = side.filtered(q);
+  if (sp == sq && sp != PlaneSide::kUndecided) return false;  // strictly on one side
+  if (sp == PlaneSide::kUndecided || sq == PlaneSide::kUndecided) {
+    // Nearly in the plane: apart in a projection means apart, without exact arithmetic.
+    if (!Tri2(a, b, c, side.dominant()).meets_segment(p, q)) return false;
+    if (sp == PlaneSide::kUndecided) sp = side.exact(p);
+    if (sq == PlaneSide::kUndecided) sq = side.exact(q);
+  }
+  return segment_meets(a, b, c, p, q, sp, sq);
 }
 
 bool triangles_intersect(const Vec3 (&t)[3], const Vec3 (&u)[3]) {
   int d[3], e[3];
-  for (int k = 0; k < 3; ++k) d[k] = orient3d(t[0], t[1], t[2], u[k]);
+  const PlaneSide side_t(t[0], t[1], t[2]);
+  for (int k = 0; k < 3; ++k) d[k] = side_t.filtered(u[k]);
   if (same_strict_sign(d)) return false;
-  for (int k = 0; k < 3; ++k) e[k] = orient3d(u[0], u[1], u[2], t[k]);
+  const PlaneSide side_u(u[0], u[1], u[2]);
+  for (int k = 0; k < 3; ++k) e[k] = side_u.filtered(t[k]);
   if (same_strict_sign(e)) return false;
+  if (any_undecided(d) || any_undecided(e)) {
+    // Nearly coplanar: apart in a projection means apart, without exact arithmetic.
+    const Tri2 T(t[0], t[1], t[2], side_t.dominant()), U(u[0], u[1], u[2], side_t.dominant());
+    bool overlap = false;
+    for (int k = 0; k < 3 && !overlap; ++k) overlap = T.meets_segment(u[k], u[(k + 1) % 3]) || U.contains(t[k]);
+    if (!overlap) return false;
+    decide(side_t, {&u[0], &u[1], &u[2]}, d);
+    decide(side_u, {&t[0], &t[1], &t[2]}, e);
+    if (same_strict_sign(d) || same_strict_sign(e)) return false;
+  }
   if (d[0] == 0 && d[1] == 0 && d[2] == 0) {  // coplanar
     const Tri2 T(t[0], t[1], t[2]), U(u[0], u[1], u[2]);
     for (int k = 0; k < 3; ++k)
@@ -119,17 +200,18 @@ bool triangles_intersect(const Vec3 (&t)[3], const Vec3 (&u)[3]) {
 }
 
 bool faces_intersect(const Vec3* V, const Tri& f, const Tri& g) {
-  for (int k = 0; k < 3; ++k) {  // a shared edge: only a flat fold counts
-    const int kp = index_in(g, f[k]), kq = index_in(g, f[(k + 1) % 3]);
-    if (kp < 0 || kq < 0) continue;
-    const Vec3 &p = V[f[k]], &q = V[f[(k + 1) % 3]], &r = V[f[(k + 2) % 3]], &s = V[g[3 - kp - kq]];
-    if (orient3d(p, q, r, s) != 0) return false;
-    const Plane2 P = projection(p, q, r);
-    return orient2(p, q, r, P) * orient2(p, q, s, P) > 0;
+  const int at[3] = {index_in(g, f[0]), index_in(g, f[1]), index_in(g, f[2])};  // f's corners in g
+  const int shared = (at[0] >= 0) + (at[1] >= 0) + (at[2] >= 0);
+  if (shared >= 2) {  // a shared edge: only a flat fold counts
+    int k = 0;
+    while (at[k] < 0 || at[(k + 1) % 3] < 0) ++k;
+    const Vec3 &p = V[f[k]], &q = V[f[(k + 1) % 3]], &r = V[f[(k + 2) % 3]];
+    const Vec3& s = V[g[3 - at[k] - at[(k + 1) % 3]]];
+    const Plane2 P = projection(p, q, r);  // the far corners' sides first: they settle most pairs
+    return orient2(p, q, r, P) * orient2(p, q, s, P) > 0 && orient3d(p, q, r, s) == 0;
   }
-  for (int i = 0; i < 3; ++i) {  // a shared vertex: the opposite edges against the other face
-    const int j = index_in(g, f[i]);
-    if (j < 0) continue;
+  if (shared == 1) {  // a shared vertex: the opposite edges against the other face
+    const int i = at[0] >= 0 ? 0 : (at[1] >= 0 ? 1 : 2), j = at[i];
     const Vec3 &f1 = V[f[(i + 1) % 3]], &f2 = V[f[(i + 2) % 3]], &g1 = V[g[(j + 1) % 3]], &g2 = V[g[(j + 2) % 3]];
     return triangle_segment_intersect(V[f[0]], V[f[1]], V[f[2]], g1, g2) ||
            triangle_segment_intersect(V[g[0]], V[g[1]], V[g[2]], f1, f2);

@@ -1,7 +1,8 @@
 // The self-intersection count (engine/check/surface_defects.hpp) against an independent oracle, CGAL's
 // Polygon_mesh_processing::self_intersections (Debian libcgal-dev, exact predicates kernel): the same
-// pairs, one by one, on meshes full of intersections and exact degeneracies, and on the shared models
-// (skipped when MM_SHARED_MODELS is missing). CGAL is used by this test only, never by the engine.
+// pairs, one by one, on meshes full of intersections, exact degeneracies and nearly coplanar folds, and on
+// the shared models (skipped when MM_SHARED_MODELS is missing); and orient3d's sign on nearly degenerate
+// inputs against CGAL's exact orientation. CGAL is used by this test only, never by the engine.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
@@ -14,6 +15,7 @@
 #include "engine/check/surface_defects.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
+#include "kernels/predicates.hpp"
 
 using namespace mm;
 
@@ -88,6 +90,54 @@ TEST(SelfIntersectionsEqualCgal, OnMeshesSnappedToAGrid) {
   for (Vec3& p : plate.V) p = Vec3(std::round(p[0] * 32) + step(rng), std::round(p[1] * 32) + step(rng),
                                    std::round(p[2] * 200));
   expect_same_as_cgal(plate, "thin plate on an integer grid", 10);
+}
+
+// Every face split in three at a point given by barycentric coordinates (computed in double, as a
+// metamesh places its vertices on the source surface): nearly coplanar neighbours everywhere. With
+// `spill` > 0, a fraction of the points lies outside its face (a barycentric coordinate of -spill), so
+// its three faces fold over the neighbours, nearly flat.
+TriMesh split_in_three(const TriMesh& m, double spill, uint64_t seed) {
+  TriMesh out{m.V, {}};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.05, 1.0);
+  for (const Tri& t : m.F) {
+    double b[3] = {u(rng), u(rng), u(rng)};
+    if (spill > 0 && rng() % 4 == 0) b[rng() % 3] = -spill * (b[0] + b[1] + b[2]);
+    const double sum = b[0] + b[1] + b[2];
+    const auto c = static_cast<int32_t>(out.V.size());
+    out.V.push_back((b[0] * m.V[t[0]] + b[1] * m.V[t[1]] + b[2] * m.V[t[2]]) / sum);
+    out.F.push_back({t[0], t[1], c});
+    out.F.push_back({t[1], t[2], c});
+    out.F.push_back({t[2], t[0], c});
+  }
+  return out;
+}
+
+TEST(SelfIntersectionsEqualCgal, OnNearlyCoplanarRefinements) {
+  const TriMesh sphere = make_icosphere(3);
+  expect_same_as_cgal(split_in_three(sphere, 0.0, 6), "icosphere 3 split in three", 0);
+  expect_same_as_cgal(split_in_three(sphere, 0.05, 7), "icosphere 3 split in three, folded", 50);
+  expect_same_as_cgal(split_in_three(make_thin_plate(6), 0.05, 8), "thin plate split in three, folded", 50);
+}
+
+TEST(Orient3dEqualsCgal, OnNearlyDegenerateInputs) {
+  // Fourth points on the plane of the first three up to rounding, on it exactly, and coincident.
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int64_t zeros = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const Vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng)), c(u(rng), u(rng), u(rng));
+    const double s = u(rng), t = u(rng);
+    Vec3 d = a + s * (b - a) + t * (c - a);
+    if (i % 3 == 1) d = i % 2 ? a : 0.5 * (b + c);
+    if (i % 7 == 0) d[i % 3] = std::nextafter(d[i % 3], 2.0);
+    const auto P = [](const Vec3& p) { return Kernel::Point_3(p[0], p[1], p[2]); };
+    const int theirs = -static_cast<int>(CGAL::orientation(P(a), P(b), P(c), P(d)));  // opposite convention
+    ASSERT_EQ(orient3d(a, b, c, d), theirs) << i;
+    ASSERT_EQ(orient3d_exact(a, b, c, d), theirs) << i;
+    zeros += theirs == 0;
+  }
+  EXPECT_GT(zeros, 1000);  // exact zeros were among them
 }
 
 TEST(SelfIntersectionsEqualCgal, OnTheSharedModels) {
