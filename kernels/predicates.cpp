@@ -93,7 +93,7 @@ inline int sign_of_sum(double* t, int n) {
     }
     double rest = 0.0;
     for (int i = 0; i < m; ++i) rest += std::abs(t[i]);
-    if (std::abs(sum) > rest * (1.0 + 0x1p-50 * (m + 1))) return sum > 0.0 ? 1 : (sum < 0.0 ? -1 : 0);
+    if (rest == 0.0 || std::abs(sum) > rest * (1.0 + 0x1p-50 * (m + 1))) return sum > 0.0 ? 1 : (sum < 0.0 ? -1 : 0);
     t[m++] = sum;
     n = m;
   }
