@@ -47,7 +47,7 @@ void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bo
     rep = morph_files(source, target, opt, out);
     fs::remove_all(out);
   }
-  for (const char* s : {"read", "sphere", "warp", "metamesh", "error", "write"})
+  for (const char* s : {"read", "sphere", "warp", "metamesh", "error", "defects", "write"})
     state.counters[std::string("t_") + s] = rep["seconds"].value(s, 0.0);
   state.counters["metamesh_vertices"] = rep["morph"].value("vertices", 0.0);
   state.counters["source_hausdorff"] = rep["approximation_error"].value("source_hausdorff_relative", 0.0);

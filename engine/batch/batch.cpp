@@ -62,6 +62,7 @@ nlohmann::json pair_summary(const BatchPair& p, const nlohmann::json& r) {
           {"input_faces", r["source"]["faces"].get<int64_t>() + r["target"]["faces"].get<int64_t>()},
           {"morph", r["morph"]},
           {"approximation_error", r["approximation_error"]},
+          {"surface_defects", r["surface_defects"]},
           {"feature_residual", r["features"]["max_residual"]}};
 }
 

@@ -12,6 +12,7 @@
 #include "engine/core/timer.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
+#include "engine/morph/defects_report.hpp"
 #include "engine/morph/interpolate.hpp"
 #include "engine/morph/pose_path.hpp"
 #include "engine/morph/staging_dir.hpp"
@@ -289,9 +290,23 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
                    opt.interpolation == Interpolation::Pose ? &pose : nullptr, opt.frame_precision, exec);
     t_write = tw.seconds();
   };
+  // The surface defects of the inputs and of the morph mesh at five times, positions as in the frames.
+  nlohmann::json defects;
+  double t_defects = 0.0;
+  auto measure_defects = [&] {
+    Timer td;
+    const PosePath pose = pose_path(c);
+    defects = morph_defects_json(src.in.mesh, tgt.in.mesh, start.F, [&](double t, std::vector<Vec3>& V) {
+      if (opt.interpolation == Interpolation::Pose)
+        pose.frame(start.V, end, t, V);
+      else
+        interpolate(start.V, end, t, V);
+    }, exec);
+    t_defects = td.seconds();
+  };
   if (opt.error_samples > 0) stage("error");
   stage("write");
-  mm::parallel_invoke(exec.serial, measure, write);
+  mm::parallel_invoke(exec.serial, [&] { measure(); measure_defects(); }, write);
 
   nlohmann::json report = {
       {"source", side_json(src)},
@@ -317,12 +332,14 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"source_plus_target_vertices", src.in.mesh.num_vertices() + tgt.in.mesh.num_vertices()}}},
       {"metamesh", c.metamesh_report},
       {"approximation_error", errors},
+      {"surface_defects", defects},
       {"seconds",
        {{"read", c.t_read},
         {"sphere", c.t_sphere},
         {"warp", c.t_warp},
         {"metamesh", c.t_meta},
         {"error", t_error},
+        {"defects", t_defects},
         {"write", t_write},
         {"total", total.seconds()}}}};
   {
