@@ -44,8 +44,9 @@ inline int sign_of(const double* e, int n) {
   return 0;
 }
 
-// Appends the exact product s*a*b*c (s = +1 or -1) as 4 terms.
+// Appends the exact product s*a*b*c (s = +1 or -1) as 4 terms (none when a factor is zero).
 inline int add_triple(double* t, int n, double s, double a, double b, double c) {
+  if (a == 0.0 || b == 0.0 || c == 0.0) return n;
   double p, q;
   two_product(a, b, p, q);
   two_product(p, c, t[n], t[n + 1]);
@@ -111,6 +112,29 @@ constexpr double kDetBound = 1.2e-15;
 int orient_sphere_exact(const Vec3& a, const Vec3& b, const Vec3& c) {
   double t[24];
   return sign_of_sum(t, add_det(t, 0, a.data(), b.data(), c.data()));
+}
+
+int orient2d_exact(double ax, double ay, double bx, double by, double cx, double cy) {
+  // (a - c) x (b - c) with each difference split exactly into hi + lo: 8 exact products, 16 terms.
+  double d[4][2];
+  two_sum(ax, -cx, d[0][0], d[0][1]);
+  two_sum(by, -cy, d[1][0], d[1][1]);
+  two_sum(ay, -cy, d[2][0], d[2][1]);
+  two_sum(bx, -cx, d[3][0], d[3][1]);
+  double t[16];
+  int n = 0;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {  // products with a zero tail add nothing (differences are often exact)
+      if (d[0][i] != 0.0 && d[1][j] != 0.0) {
+        two_product(d[0][i], d[1][j], t[n], t[n + 1]);
+        n += 2;
+      }
+      if (d[2][i] != 0.0 && d[3][j] != 0.0) {
+        two_product(-d[2][i], d[3][j], t[n], t[n + 1]);
+        n += 2;
+      }
+    }
+  return sign_of_sum(t, n);
 }
 
 int orient_sphere(const Vec3& a, const Vec3& b, const Vec3& c) {

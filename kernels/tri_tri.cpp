@@ -21,16 +21,9 @@ struct Plane2 {
   int i, j;
 };
 
-// Sign of the orientation of (a, b, c) projected on (P.i, P.j): det [[a_i a_j 1] [b_i b_j 1] [c_i c_j 1]],
-// +1 counter-clockwise. A filter (Shewchuk's orient2d bound (3 + 16u) u, taken as 4e-16, times the sum of
-// the two products' magnitudes), then exactly: orient_sphere of the lifted points (the ones are exact in
-// every product).
+// Sign of the orientation of (a, b, c) projected on (P.i, P.j), +1 counter-clockwise (exact).
 inline int orient2(const Vec3& a, const Vec3& b, const Vec3& c, Plane2 P) {
-  const double l = (a[P.i] - c[P.i]) * (b[P.j] - c[P.j]), r = (a[P.j] - c[P.j]) * (b[P.i] - c[P.i]);
-  const double det = l - r, bound = 4e-16 * (std::abs(l) + std::abs(r));
-  if (det > bound) return 1;
-  if (-det > bound) return -1;
-  return orient_sphere(Vec3(a[P.i], a[P.j], 1.0), Vec3(b[P.i], b[P.j], 1.0), Vec3(c[P.i], c[P.j], 1.0));
+  return orient2d(a[P.i], a[P.j], b[P.i], b[P.j], c[P.i], c[P.j]);
 }
 
 // The projection of CGAL's coplanar_orientation for the plane of (a, b, c), not collinear: the first of
@@ -74,9 +67,30 @@ struct Tri2 {
     return orient2(*a, *b, p, P) * sign >= 0 && orient2(*b, *c, p, P) * sign >= 0 &&
            orient2(*c, *a, p, P) * sign >= 0;
   }
+  // The n points lie strictly outside one edge's line: apart (a quick sufficient test).
+  bool beyond_an_edge(const Vec3* const* p, int n) const {
+    if (sign == 0) return false;
+    const Vec3* v[3] = {a, b, c};
+    for (int k = 0; k < 3; ++k) {
+      int i = 0;
+      while (i < n && orient2(*v[k], *v[(k + 1) % 3], *p[i], P) * sign < 0) ++i;
+      if (i == n) return true;
+    }
+    return false;
+  }
   bool meets_segment(const Vec3& p, const Vec3& q) const {
+    const Vec3* pq[2] = {&p, &q};
+    if (beyond_an_edge(pq, 2)) return false;
     return contains(p) || contains(q) || segments_meet2(p, q, *a, *b, P) || segments_meet2(p, q, *b, *c, P) ||
            segments_meet2(p, q, *c, *a, P);
+  }
+  // The closed triangles of one plane meet.
+  bool meets(const Tri2& o) const {
+    const Vec3 *mine[3] = {a, b, c}, *theirs[3] = {o.a, o.b, o.c};
+    if (beyond_an_edge(theirs, 3) || o.beyond_an_edge(mine, 3)) return false;
+    for (int k = 0; k < 3; ++k)
+      if (meets_segment(*theirs[k], *theirs[(k + 1) % 3]) || o.contains(*mine[k])) return true;
+    return false;
   }
 };
 
@@ -177,20 +191,13 @@ bool triangles_intersect(const Vec3 (&t)[3], const Vec3 (&u)[3]) {
   if (same_strict_sign(e)) return false;
   if (any_undecided(d) || any_undecided(e)) {
     // Nearly coplanar: apart in a projection means apart, without exact arithmetic.
-    const Tri2 T(t[0], t[1], t[2], side_t.dominant()), U(u[0], u[1], u[2], side_t.dominant());
-    bool overlap = false;
-    for (int k = 0; k < 3 && !overlap; ++k) overlap = T.meets_segment(u[k], u[(k + 1) % 3]) || U.contains(t[k]);
-    if (!overlap) return false;
+    const Plane2 P = side_t.dominant();
+    if (!Tri2(t[0], t[1], t[2], P).meets(Tri2(u[0], u[1], u[2], P))) return false;
     decide(side_t, {&u[0], &u[1], &u[2]}, d);
     decide(side_u, {&t[0], &t[1], &t[2]}, e);
     if (same_strict_sign(d) || same_strict_sign(e)) return false;
   }
-  if (d[0] == 0 && d[1] == 0 && d[2] == 0) {  // coplanar
-    const Tri2 T(t[0], t[1], t[2]), U(u[0], u[1], u[2]);
-    for (int k = 0; k < 3; ++k)
-      if (T.meets_segment(u[k], u[(k + 1) % 3]) || U.contains(t[k])) return true;
-    return false;
-  }
+  if (d[0] == 0 && d[1] == 0 && d[2] == 0) return Tri2(t[0], t[1], t[2]).meets(Tri2(u[0], u[1], u[2]));  // coplanar
   for (int k = 0; k < 3; ++k) {
     const int l = (k + 1) % 3;
     if (segment_meets(t[0], t[1], t[2], u[k], u[l], d[k], d[l])) return true;

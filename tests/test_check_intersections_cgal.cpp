@@ -1,8 +1,8 @@
 // The self-intersection count (engine/check/surface_defects.hpp) against an independent oracle, CGAL's
 // Polygon_mesh_processing::self_intersections (Debian libcgal-dev, exact predicates kernel): the same
 // pairs, one by one, on meshes full of intersections, exact degeneracies and nearly coplanar folds, and on
-// the shared models (skipped when MM_SHARED_MODELS is missing); and orient3d's sign on nearly degenerate
-// inputs against CGAL's exact orientation. CGAL is used by this test only, never by the engine.
+// the shared models (skipped when MM_SHARED_MODELS is missing); and the signs of orient3d and orient2d on
+// nearly degenerate inputs against CGAL's exact orientation. CGAL is used by this test only, never by the engine.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
@@ -120,7 +120,7 @@ TEST(SelfIntersectionsEqualCgal, OnNearlyCoplanarRefinements) {
   expect_same_as_cgal(split_in_three(make_thin_plate(6), 0.05, 8), "thin plate split in three, folded", 50);
 }
 
-TEST(Orient3dEqualsCgal, OnNearlyDegenerateInputs) {
+TEST(PredicatesEqualCgal, OnNearlyDegenerateInputs) {
   // Fourth points on the plane of the first three up to rounding, on it exactly, and coincident.
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -136,8 +136,22 @@ TEST(Orient3dEqualsCgal, OnNearlyDegenerateInputs) {
     ASSERT_EQ(orient3d(a, b, c, d), theirs) << i;
     ASSERT_EQ(orient3d_exact(a, b, c, d), theirs) << i;
     zeros += theirs == 0;
+    // The same in the plane, on the first two coordinates.
+    const auto Q = [](const Vec3& p) { return Kernel::Point_2(p[0], p[1]); };
+    const int theirs2 = static_cast<int>(CGAL::orientation(Q(a), Q(b), Q(d)));
+    ASSERT_EQ(orient2d(a[0], a[1], b[0], b[1], d[0], d[1]), theirs2) << i;
+    ASSERT_EQ(orient2d_exact(a[0], a[1], b[0], b[1], d[0], d[1]), theirs2) << i;
   }
   EXPECT_GT(zeros, 1000);  // exact zeros were among them
+  // Points on a line in the plane, exactly and up to rounding.
+  for (int i = 0; i < 100000; ++i) {
+    const double ax = u(rng), ay = u(rng), bx = u(rng), by = u(rng), s = 4 * u(rng);
+    double cx = ax + s * (bx - ax), cy = ay + s * (by - ay);
+    if (i % 2) cx = ax, cy = ay;
+    const int theirs = static_cast<int>(
+        CGAL::orientation(Kernel::Point_2(ax, ay), Kernel::Point_2(bx, by), Kernel::Point_2(cx, cy)));
+    ASSERT_EQ(orient2d(ax, ay, bx, by, cx, cy), theirs) << i;
+  }
 }
 
 TEST(SelfIntersectionsEqualCgal, OnTheSharedModels) {
