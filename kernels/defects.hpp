@@ -117,10 +117,10 @@ class FaceBoxTree {
 
   struct Item {
     float c[3];  // box centre
-    int32_t at;  // index into the faces given
+    int32_t at;  // face index
   };
-  Box3f build(std::vector<Item>& items, const std::vector<Box3f>& box, const Box3f& centres, size_t node, size_t lo,
-              size_t hi, bool serial);
+  Box3f build(const std::vector<Vec3>& V, const std::vector<Tri>& F, std::vector<Item>& items, const Box3f& centres,
+              size_t node, size_t lo, size_t hi, bool serial);
 
   std::vector<int32_t> order_;  // the faces, in the tree's order
   std::vector<Box3f> box_;      // box_[a]: the box of order_[a]

@@ -37,13 +37,12 @@ Box3f merge(const Box3f& a, const Box3f& b) {
 FaceBoxTree::FaceBoxTree(const std::vector<Vec3>& V, const std::vector<Tri>& F, const std::vector<int32_t>& faces,
                          const Exec& exec) {
   const size_t n = faces.size();
-  std::vector<Box3f> box(n);
   std::vector<Item> items(n);
   mm::for_range(exec.serial, size_t{0}, n, 4096, [&](size_t lo, size_t hi) {
     for (size_t i = lo; i < hi; ++i) {
-      box[i] = face_box(V, F[faces[i]]);
-      for (int k = 0; k < 3; ++k) items[i].c[k] = 0.5f * box[i].lo[k] + 0.5f * box[i].hi[k];
-      items[i].at = static_cast<int32_t>(i);
+      const Box3f b = face_box(V, F[faces[i]]);
+      for (int k = 0; k < 3; ++k) items[i].c[k] = 0.5f * b.lo[k] + 0.5f * b.hi[k];
+      items[i].at = faces[i];
     }
   });
   size_t depth = 0;
@@ -57,20 +56,22 @@ FaceBoxTree::FaceBoxTree(const std::vector<Vec3>& V, const std::vector<Tri>& F, 
       centres.hi[k] = std::max(centres.hi[k], it.c[k]);
     }
   box_.resize(n);
-  build(items, box, centres, 0, 0, n, exec.serial);
   order_.resize(n);
-  for (size_t a = 0; a < n; ++a) order_[a] = faces[items[a].at];
+  build(V, F, items, centres, 0, 0, n, exec.serial);
 }
 
 // Splits [lo, hi) at its middle by the box centres along the widest axis of `centres` (a box holding
-// them: the root's exact bounds, narrowed at each split), ties by position (a strict order, so the
+// them: the root's exact bounds, narrowed at each split), ties by face index (a strict order, so the
 // halves are unique and the result does not depend on the schedule).
-Box3f FaceBoxTree::build(std::vector<Item>& items, const std::vector<Box3f>& box, const Box3f& centres, size_t node,
-                         size_t lo, size_t hi, bool serial) {
+Box3f FaceBoxTree::build(const std::vector<Vec3>& V, const std::vector<Tri>& F, std::vector<Item>& items,
+                         const Box3f& centres, size_t node, size_t lo, size_t hi, bool serial) {
   Box3f b;
-  if (hi - lo <= kLeaf) {
-    b = box[items[lo].at];
-    for (size_t a = lo; a < hi; ++a) b = merge(b, box_[a] = box[items[a].at]);
+  if (hi - lo <= kLeaf) {  // the leaf's faces, in their final order
+    for (size_t a = lo; a < hi; ++a) {
+      order_[a] = items[a].at;
+      box_[a] = face_box(V, F[items[a].at]);
+      b = a == lo ? box_[a] : merge(b, box_[a]);
+    }
   } else {
     int axis = 0;
     for (int k = 1; k < 3; ++k)
@@ -83,8 +84,8 @@ Box3f FaceBoxTree::build(std::vector<Item>& items, const std::vector<Box3f>& box
     left.hi[axis] = right.lo[axis] = items[mid].c[axis];
     Box3f l, r;
     mm::parallel_invoke(
-        serial || hi - lo < 8192, [&] { l = build(items, box, left, 2 * node + 1, lo, mid, serial); },
-        [&] { r = build(items, box, right, 2 * node + 2, mid, hi, serial); });
+        serial || hi - lo < 8192, [&] { l = build(V, F, items, left, 2 * node + 1, lo, mid, serial); },
+        [&] { r = build(V, F, items, right, 2 * node + 2, mid, hi, serial); });
     b = merge(l, r);
   }
   node_[node] = b;
