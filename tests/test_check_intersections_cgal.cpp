@@ -1,8 +1,9 @@
 // The self-intersection count (engine/check/surface_defects.hpp) against an independent oracle, CGAL's
 // Polygon_mesh_processing::self_intersections (Debian libcgal-dev, exact predicates kernel): the same
 // pairs, one by one, on meshes full of intersections, exact degeneracies and nearly coplanar folds, and on
-// the shared models (skipped when MM_SHARED_MODELS is missing); and the signs of orient3d and orient2d on
-// nearly degenerate inputs against CGAL's exact orientation. CGAL is used by this test only, never by the engine.
+// the shared models (skipped when MM_SHARED_MODELS is missing); and the signs of orient3d, orient_sphere
+// and orient2d on nearly degenerate inputs against CGAL's exact orientation. CGAL is used by this test
+// only, never by the engine.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
@@ -136,6 +137,10 @@ TEST(PredicatesEqualCgal, OnNearlyDegenerateInputs) {
     ASSERT_EQ(orient3d(a, b, c, d), theirs) << i;
     ASSERT_EQ(orient3d_exact(a, b, c, d), theirs) << i;
     zeros += theirs == 0;
+    // orient_sphere(a, b, d) = det[a b d]: CGAL's orientation of (origin, a, b, d).
+    const int sphere = static_cast<int>(CGAL::orientation(Kernel::Point_3(0, 0, 0), P(a), P(b), P(d)));
+    ASSERT_EQ(orient_sphere(a, b, d), sphere) << i;
+    ASSERT_EQ(orient_sphere_exact(a, b, d), sphere) << i;
     // The same in the plane, on the first two coordinates.
     const auto Q = [](const Vec3& p) { return Kernel::Point_2(p[0], p[1]); };
     const int theirs2 = static_cast<int>(CGAL::orientation(Q(a), Q(b), Q(d)));
