@@ -26,9 +26,13 @@ find_package(nanoflann REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(GTest REQUIRED)
+find_package(TinyGLTF REQUIRED)      # the morph as glTF (engine/gltf)
+find_package(meshoptimizer REQUIRED) # glTF quantization; speed yardstick of the simplification benchmark
+find_package(LibArchive REQUIRED)    # the workbench's zip of the OBJ frames
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # metamorph serve (its defines set the ABI)
 if(MM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
-  find_package(meshoptimizer QUIET)  # speed yardstick for the simplification benchmark only
 endif()
 
 # Where the shared model corpus lives (optional; the extended test tier and the benchmarks use it).
@@ -64,14 +68,16 @@ mm_add_module(simplify DEPS mm_core)
 mm_add_module(sphere   KERNELS flatten split relax DEPS mm_simplify mm_check embree)
 mm_add_module(warp     KERNELS rbf DEPS mm_core mm_sphere nanoflann::nanoflann nlohmann_json::nlohmann_json)
 mm_add_module(metamesh KERNELS locate DEPS mm_core mm_check embree)
-mm_add_module(morph    DEPS mm_io mm_check mm_gen mm_sphere mm_warp mm_metamesh nlohmann_json::nlohmann_json)
+mm_add_module(gltf     DEPS mm_core TinyGLTF::TinyGLTF meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json)
+mm_add_module(morph    DEPS mm_io mm_check mm_gen mm_sphere mm_warp mm_metamesh mm_gltf nlohmann_json::nlohmann_json)
 mm_add_module(batch    DEPS mm_morph)
+mm_add_module(serve    DEPS mm_morph PkgConfig::HTTPLIB LibArchive::LibArchive)
 mm_add_module(render   DEPS mm_core embree)
 
 # The command line tool.
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(metamorph ${cli_srcs})
-target_link_libraries(metamorph PRIVATE mm_batch mm_gen mm_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(metamorph PRIVATE mm_batch mm_serve mm_gen mm_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # Tests: tests/test_<module>_*.cpp is one executable linked with mm_<module>; *_cli* tests run the binary.
 enable_testing()
@@ -98,9 +104,7 @@ if(MM_BUILD_BENCH)
     string(REGEX REPLACE "^bench_([a-z]+)_.*$" "\\1" module ${exe})
     add_executable(${exe} ${src})
     target_link_libraries(${exe} PRIVATE mm_${module} mm_gen mm_io mm_check benchmark::benchmark)
-    if(TARGET meshoptimizer::meshoptimizer)
-      target_link_libraries(${exe} PRIVATE meshoptimizer::meshoptimizer)
-      target_compile_definitions(${exe} PRIVATE MM_HAVE_MESHOPT=1)
-    endif()
+    target_link_libraries(${exe} PRIVATE meshoptimizer::meshoptimizer)
+    target_compile_definitions(${exe} PRIVATE MM_HAVE_MESHOPT=1)
   endforeach()
 endif()

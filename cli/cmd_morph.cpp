@@ -10,7 +10,7 @@ namespace {
 
 struct MorphArgs {
   std::string source, target, features, out, topology = "metamesh", interpolation = "pose",
-                                              frame_precision = "single";
+                                              frame_precision = "single", glb_compression = "none";
   int32_t frames = 30;
   MorphOptions opt;
 };
@@ -46,6 +46,18 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
       ->capture_default_str();
   sub.add_option("--error-samples", a.opt.error_samples, "area samples per side for the approximation errors")
       ->capture_default_str();
+  sub.add_flag("--no-glb", [&a](int64_t) { a.opt.glb.enabled = false; }, "do not write DIR/morph.glb");
+  sub.add_option("--glb-keys", a.opt.glb.keys,
+                 "key frames of the glb for a non-linear interpolation (K - 1 morph targets; t = 0 and 1 "
+                 "included)")
+      ->check(CLI::Range(2, 256))
+      ->capture_default_str();
+  sub.add_option("--duration", a.opt.glb.duration, "seconds the glb animation takes")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub.add_option("--glb-compression", a.glb_compression,
+                 "none: float attributes; quantize: 16-bit positions, 8-bit normals (KHR_mesh_quantization)")
+      ->capture_default_str();
   add_exec_options(sub, a.opt.exec);
 }
 
@@ -56,6 +68,7 @@ int run(MorphArgs& a) {
   a.opt.topology = parse_topology(a.topology);
   a.opt.interpolation = parse_interpolation(a.interpolation);
   a.opt.frame_precision = parse_precision(a.frame_precision);
+  a.opt.glb.compression = parse_glb_compression(a.glb_compression);
   const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.out, [](const std::string& stage) {
     std::cerr << "metamorph: " << stage << "\n";
   });
@@ -64,7 +77,8 @@ int run(MorphArgs& a) {
   std::cout << "morph " << a.source << " -> " << a.target << ": " << r["morph"]["vertices"] << " vertices, "
             << r["morph"]["faces"] << " faces (" << a.topology << "), " << a.frames << " frames, "
             << r["seconds"]["total"].get<double>() << " s\n"
-            << "result in " << a.out << "/ (meta_source.obj, meta_target.obj, frames/, report.json)\n";
+            << "result in " << a.out << "/ (meta_source.obj, meta_target.obj, frames/, "
+            << (a.opt.glb.enabled ? "morph.glb, " : "") << "report.json)\n";
   return 0;
 }
 

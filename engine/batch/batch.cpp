@@ -171,7 +171,8 @@ bool output_complete(const fs::path& dir, const BatchPair& p) {
       o.value("features", "") != p.features || o.value("frames", -1) != p.frames ||
       o.value("topology", "") != to_string(p.topology))
     return false;
-  for (const char* name : {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj"})
+  for (const char* name :
+       {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj", "morph.glb"})
     if (!fs::is_regular_file(dir / name)) return false;
   for (int32_t i = 0; i < p.frames; ++i) {
     char name[32];

@@ -129,6 +129,15 @@ Interpolation parse_interpolation(const std::string& s) {
   throw InputError("unknown interpolation '" + s + "' (pose or linear)");
 }
 
+double stage_start_fraction(const std::string& stage) {
+  // cow -> horse with 30 frames: read 0.05, sphere 0.66, warp 0.22, metamesh 0.25, error and write 0.6 s.
+  static const std::pair<const char*, double> starts[] = {
+      {"read", 0.0}, {"sphere", 0.03}, {"warp", 0.4}, {"metamesh", 0.52}, {"error", 0.66}, {"write", 0.66}};
+  for (const auto& [name, f] : starts)
+    if (stage == name) return f;
+  return 0.0;
+}
+
 const char* to_string(Interpolation i) { return i == Interpolation::Pose ? "pose" : "linear"; }
 
 const char* to_string(Topology t) {
@@ -174,6 +183,7 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   both([&](Side& s) { parameterize(s, sphere_opt); });
   c.t_sphere = t.seconds();
 
+  if (opt.keep_unwarped) both([](Side& s) { s.unwarped = s.sphere.S; });
   stage("warp");
   t.reset();
   c.warp = warp_embeddings(src.sphere.S, src.in.mesh.F, tgt.sphere.S, tgt.in.mesh.F, c.pairs, warp_opt);
@@ -217,14 +227,18 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
 }
 
 nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
-                           const std::filesystem::path& out_dir, const ProgressFn& progress) {
+                           const std::filesystem::path& out_dir, const ProgressFn& progress,
+                           const ComputedFn& computed) {
   auto stage = [&](const char* name) {
     if (progress) progress(name);
   };
   Timer total, t;
   const Exec& exec = opt.exec;
   if (opt.frames < 0) throw InputError("--frames must be >= 0");
+  if (opt.glb.enabled && (opt.glb.keys < 2 || !(opt.glb.duration > 0)))
+    throw InputError("--glb-keys must be >= 2 and --duration > 0");
   MorphComputation c = compute_morph(source, target, opt, progress);
+  if (computed) computed(c);
   const Side &src = c.src, &tgt = c.tgt;
   const TriMesh& start = c.start;
   const std::vector<Vec3>& end = c.end;
@@ -233,6 +247,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   // them side by side (mm::parallel_invoke; the writing is bound by the file system).
   nlohmann::json errors = nlohmann::json::object();
   double t_error = 0.0, t_write = 0.0;
+  nlohmann::json glb;  // null when --no-glb
   auto measure = [&] {
     if (opt.error_samples <= 0) return;
     Timer te;
@@ -287,6 +302,16 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     if (opt.frames > 0)
       write_frames(out.path() / "frames", start, end, opt.frames,
                    opt.interpolation == Interpolation::Pose ? &pose : nullptr, opt.frame_precision, exec);
+    if (opt.glb.enabled) {
+      const PositionsAt at = [&](double t, std::vector<Vec3>& V) {
+        if (opt.interpolation == Interpolation::Pose)
+          pose.frame(start.V, end, t, V);
+        else
+          interpolate(start.V, end, t, V);
+      };
+      glb = write_glb((out.path() / "morph.glb").string(), start.F, at,
+                      opt.interpolation == Interpolation::Linear, opt.glb, exec).to_json();
+    }
     t_write = tw.seconds();
   };
   if (opt.error_samples > 0) stage("error");
@@ -302,6 +327,8 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"topology", to_string(opt.topology)},
         {"interpolation", to_string(opt.interpolation)},
         {"frame_precision", opt.frame_precision == Precision::Single ? "single" : "double"},
+        {"glb", {{"enabled", opt.glb.enabled}, {"keys", opt.glb.keys}, {"duration", opt.glb.duration},
+                 {"compression", to_string(opt.glb.compression)}}},
         {"serial", exec.serial},
         {"threads", exec.threads}}},
       {"features", {{"pairs", c.pairs.size()}, {"warnings", c.feature_warnings}, {"max_residual", c.residual}}},
@@ -317,6 +344,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"source_plus_target_vertices", src.in.mesh.num_vertices() + tgt.in.mesh.num_vertices()}}},
       {"metamesh", c.metamesh_report},
       {"approximation_error", errors},
+      {"glb", glb},
       {"seconds",
        {{"read", c.t_read},
         {"sphere", c.t_sphere},

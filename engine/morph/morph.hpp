@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engine/core/exec.hpp"
+#include "engine/gltf/write_glb.hpp"
 #include "engine/io/mesh_io.hpp"
 #include "engine/check/prepare_input.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
@@ -43,11 +44,18 @@ struct MorphOptions {
   int32_t warp_relax_sweeps = 10;
   MetameshOptions metamesh;
   int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
+  GlbOptions glb;                  // DIR/morph.glb (engine/gltf/write_glb.hpp)
+  bool keep_unwarped = false;      // keep each sphere as it was before the warp (MorphSide::unwarped)
   Exec exec;                       // overrides the exec of every stage
 };
 
-// Called at the start of each stage ("read", "sphere", "warp", "metamesh", "write", ...).
+// Called at the start of each stage ("read", "sphere", "warp", "metamesh", "error", "write"). It may
+// throw to stop the morph at that stage boundary (nothing is written then).
 using ProgressFn = std::function<void(const std::string& stage)>;
+
+// The share of a typical morph's time done when `stage` starts (0 for "read", about 0.8 for "write"; from
+// the stage times of the six shared pairs), for progress bars.
+double stage_start_fraction(const std::string& stage);
 
 // One input through stages 3.1-3.4.
 struct MorphSide {
@@ -55,6 +63,7 @@ struct MorphSide {
   MorphInput in;          // validated mesh, input coordinates
   PoseTransform pose;     // 3.1
   SphereResult sphere;    // 3.3, warped in place by 3.4
+  std::vector<Vec3> unwarped;  // sphere.S before the warp (MorphOptions::keep_unwarped only)
   double t_read = 0.0;
 };
 
@@ -82,8 +91,11 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
 // sphere_source.obj, sphere_target.obj, frames/frame_NNNN.obj, report.json). Returns the report.
 // Throws mm::ReadError / mm::InputError for bad inputs and mm::Error when a stage cannot finish; nothing
 // is left at out_dir then.
+// computed: called with the computation before the files are written (the workbench keeps its views).
+using ComputedFn = std::function<void(const MorphComputation&)>;
 nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
-                           const std::filesystem::path& out_dir, const ProgressFn& progress = {});
+                           const std::filesystem::path& out_dir, const ProgressFn& progress = {},
+                           const ComputedFn& computed = {});
 
 Topology parse_topology(const std::string& s);
 Precision parse_precision(const std::string& s);  // "single" or "double"

@@ -300,6 +300,7 @@ SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
     rep.path_reason += "the splits from the flattened mesh failed: " + failed + "; ";
     flattened = false;
   }
+  res.coarse = compact(s, res.coarse_to_input);
 
   rep.distortion = sphere_distortion(mesh.V, S, mesh.F, opt.exec);
   rep.t_total = total.seconds();

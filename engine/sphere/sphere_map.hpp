@@ -65,6 +65,8 @@ struct SphereReport {
 struct SphereResult {
   std::vector<Vec3> S;  // one unit vector per input vertex, input order
   SphereReport report;
+  TriMesh coarse;                        // the coarse mesh the splits started from (as simplified)
+  std::vector<int32_t> coarse_to_input;  // its vertices' input ids
 };
 
 // mesh: validated (closed, 2-manifold, genus 0, every vertex referenced), PCA-normalized, outward CCW.

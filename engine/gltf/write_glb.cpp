@@ -1,0 +1,329 @@
+#include "engine/gltf/write_glb.hpp"
+
+#include <meshoptimizer.h>
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
+#include "engine/core/timer.hpp"
+
+namespace mm {
+namespace {
+
+using Float3 = std::array<float, 3>;
+
+// Area-weighted vertex normals of (V, F); a vertex whose faces have no area gets +z.
+void vertex_normals(const std::vector<Vec3>& V, const std::vector<Tri>& F, std::vector<Vec3>& N) {
+  N.assign(V.size(), Vec3::Zero());
+  for (const Tri& f : F) {
+    const Vec3 n = (V[f[1]] - V[f[0]]).cross(V[f[2]] - V[f[0]]);
+    for (int32_t v : f) N[v] += n;
+  }
+  for (Vec3& n : N) {
+    const double len = n.norm();
+    n = len > 0 ? Vec3(n / len) : Vec3::UnitZ();
+  }
+}
+
+// The binary chunk and the accessors over it, each in its own 4-byte aligned buffer view.
+class Builder {
+ public:
+  tinygltf::Model model;
+
+  Builder() { model.buffers.emplace_back(); }
+
+  int view(const void* data, size_t bytes, int target, size_t stride) {
+    std::vector<unsigned char>& buf = model.buffers[0].data;
+    buf.resize((buf.size() + 3) / 4 * 4, 0);
+    tinygltf::BufferView v;
+    v.buffer = 0;
+    v.byteOffset = buf.size();
+    v.byteLength = bytes;
+    v.byteStride = stride;
+    v.target = target;
+    const auto* p = static_cast<const unsigned char*>(data);
+    buf.insert(buf.end(), p, p + bytes);
+    model.bufferViews.push_back(v);
+    return int(model.bufferViews.size()) - 1;
+  }
+
+  int accessor(int view, int component, bool normalized, size_t count, int type, std::vector<double> lo,
+               std::vector<double> hi) {
+    tinygltf::Accessor a;
+    a.bufferView = view;
+    a.componentType = component;
+    a.normalized = normalized;
+    a.count = count;
+    a.type = type;
+    a.minValues = std::move(lo);
+    a.maxValues = std::move(hi);
+    model.accessors.push_back(a);
+    return int(model.accessors.size()) - 1;
+  }
+
+  // VEC3 vertex attribute of float triples.
+  int floats(const std::vector<Float3>& x, bool bounds) {
+    std::vector<double> lo, hi;
+    if (bounds) bounds3(x, lo, hi);
+    const int v = view(x.data(), x.size() * sizeof(Float3), TINYGLTF_TARGET_ARRAY_BUFFER, 0);
+    return accessor(v, TINYGLTF_COMPONENT_TYPE_FLOAT, false, x.size(), TINYGLTF_TYPE_VEC3, lo, hi);
+  }
+
+  // VEC3 vertex attribute of normalized signed integers (T = int16_t or int8_t), each element padded to
+  // 4-byte alignment (KHR_mesh_quantization).
+  template <class T>
+  int snorm(const std::vector<Float3>& x, bool bounds) {
+    constexpr size_t stride = sizeof(T) == 2 ? 8 : 4;
+    constexpr int bits = 8 * sizeof(T);
+    std::vector<T> q(x.size() * stride / sizeof(T), 0);
+    std::vector<std::array<T, 3>> qv(x.size());
+    for (size_t i = 0; i < x.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        qv[i][k] = T(meshopt_quantizeSnorm(x[i][k], bits));
+        q[i * stride / sizeof(T) + k] = qv[i][k];
+      }
+    std::vector<double> lo, hi;
+    if (bounds) bounds3(qv, lo, hi);
+    const int v = view(q.data(), q.size() * sizeof(T), TINYGLTF_TARGET_ARRAY_BUFFER, stride);
+    const int component = sizeof(T) == 2 ? TINYGLTF_COMPONENT_TYPE_SHORT : TINYGLTF_COMPONENT_TYPE_BYTE;
+    return accessor(v, component, true, x.size(), TINYGLTF_TYPE_VEC3, lo, hi);
+  }
+
+  int scalars(const std::vector<float>& x, bool bounds) {
+    std::vector<double> lo, hi;
+    if (bounds) {
+      lo = {*std::min_element(x.begin(), x.end())};
+      hi = {*std::max_element(x.begin(), x.end())};
+    }
+    const int v = view(x.data(), x.size() * sizeof(float), 0, 0);
+    return accessor(v, TINYGLTF_COMPONENT_TYPE_FLOAT, false, x.size(), TINYGLTF_TYPE_SCALAR, lo, hi);
+  }
+
+  int indices(const std::vector<Tri>& F, size_t vertices) {
+    std::vector<double> lo{0}, hi{double(vertices) - 1};
+    if (vertices <= 65535) {
+      std::vector<uint16_t> idx;
+      idx.reserve(3 * F.size());
+      for (const Tri& f : F)
+        for (int32_t v : f) idx.push_back(uint16_t(v));
+      const int v = view(idx.data(), idx.size() * 2, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, 0);
+      return accessor(v, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false, idx.size(), TINYGLTF_TYPE_SCALAR, {}, {});
+    }
+    const int v = view(F.data(), F.size() * sizeof(Tri), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, 0);
+    return accessor(v, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, false, 3 * F.size(), TINYGLTF_TYPE_SCALAR, {}, {});
+  }
+
+ private:
+  template <class T>
+  static void bounds3(const std::vector<std::array<T, 3>>& x, std::vector<double>& lo, std::vector<double>& hi) {
+    lo.assign(3, x.empty() ? 0.0 : double(x[0][0]));
+    hi = lo;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = hi[k] = x.empty() ? 0.0 : double(x[0][k]);
+      for (const auto& p : x) {
+        lo[k] = std::min(lo[k], double(p[k]));
+        hi[k] = std::max(hi[k], double(p[k]));
+      }
+    }
+  }
+};
+
+// (x - c) / s rounded to float, per vertex.
+std::vector<Float3> to_floats(const std::vector<Vec3>& x, const Vec3& c, double s) {
+  std::vector<Float3> out(x.size());
+  for (size_t i = 0; i < x.size(); ++i)
+    for (int k = 0; k < 3; ++k) out[i][k] = float((x[i][k] - c[k]) / s);
+  return out;
+}
+
+std::vector<Float3> differences(const std::vector<Vec3>& a, const std::vector<Vec3>& b, double s) {
+  std::vector<Float3> out(a.size());
+  for (size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 3; ++k) out[i][k] = float((a[i][k] - b[i][k]) / s);
+  return out;
+}
+
+double max_abs(const std::vector<Float3>& x) {
+  double m = 0;
+  for (const Float3& p : x)
+    for (float v : p) m = std::max(m, double(std::fabs(v)));
+  return m;
+}
+
+tinygltf::Value string_array(const std::vector<std::string>& names) {
+  tinygltf::Value::Array a;
+  for (const std::string& n : names) a.emplace_back(n);
+  return tinygltf::Value(a);
+}
+
+}  // namespace
+
+nlohmann::json GlbReport::to_json() const {
+  return {{"keys", keys},
+          {"targets", targets},
+          {"bytes", bytes},
+          {"key_error_relative", key_error_relative},
+          {"seconds", seconds}};
+}
+
+GlbCompression parse_glb_compression(const std::string& s) {
+  if (s == "none") return GlbCompression::None;
+  if (s == "quantize") return GlbCompression::Quantize;
+  throw InputError("unknown glb compression '" + s + "' (none or quantize)");
+}
+
+const char* to_string(GlbCompression c) { return c == GlbCompression::None ? "none" : "quantize"; }
+
+GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const PositionsAt& at, bool linear,
+                    const GlbOptions& opt, const Exec& exec) {
+  if (opt.keys < 2) throw InputError("--glb-keys must be at least 2");
+  if (!(opt.duration > 0) || !std::isfinite(opt.duration)) throw InputError("--duration must be positive");
+  Timer timer;
+  GlbReport rep;
+  const int32_t K = linear ? 2 : opt.keys;
+  rep.keys = K;
+  rep.targets = K - 1;
+
+  // The key frames and their normals, and (for a non-linear path) the exact positions halfway between.
+  std::vector<std::vector<Vec3>> P(K), N(K), mid(linear ? 0 : K - 1);
+  auto time = [&](int32_t k) { return double(k) / double(K - 1); };
+  mm::for_range(exec.serial, int32_t(0), int32_t(2 * K - 1), 1, [&](int32_t lo, int32_t hi) {
+    for (int32_t i = lo; i < hi; ++i) {
+      if (i < K) {
+        at(time(i), P[i]);
+        vertex_normals(P[i], F, N[i]);
+      } else if (!linear) {
+        at(0.5 * (time(i - K) + time(i - K + 1)), mid[i - K]);
+      }
+    }
+  });
+  const size_t n = P[0].size();
+  auto diagonal = [](const std::vector<Vec3>& V) {
+    Eigen::AlignedBox3d b;
+    for (const Vec3& p : V) b.extend(p);
+    return b;
+  };
+  const Eigen::AlignedBox3d b0 = diagonal(P[0]), b1 = diagonal(P[K - 1]);
+  const double diag = std::max(b0.diagonal().norm(), b1.diagonal().norm());
+  for (size_t k = 0; k < mid.size(); ++k)
+    for (size_t i = 0; i < n; ++i)
+      rep.key_error_relative =
+          std::max(rep.key_error_relative, (0.5 * (P[k][i] + P[k + 1][i]) - mid[k][i]).norm() / std::max(diag, 1e-300));
+
+  // The quantization frame: positions and position deltas all within [-1, 1] after (x - c) / s.
+  const bool quantize = opt.compression == GlbCompression::Quantize;
+  Vec3 c = Vec3::Zero();
+  double s = 1.0;
+  if (quantize) {
+    Eigen::AlignedBox3d all;
+    for (const auto& V : P) all.extend(diagonal(V));
+    c = all.center();
+    s = 0.5 * all.sizes().maxCoeff();
+    for (int32_t k = 1; k < K; ++k)
+      for (size_t i = 0; i < n; ++i) s = std::max(s, (P[k][i] - P[0][i]).cwiseAbs().maxCoeff());
+    if (!(s > 0)) s = 1.0;
+  }
+
+  Builder b;
+  tinygltf::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  prim.material = 0;
+  prim.indices = b.indices(F, n);
+  auto positions = [&](const std::vector<Float3>& x) { return quantize ? b.snorm<int16_t>(x, true) : b.floats(x, true); };
+  // Normals and their deltas: 8-bit when quantizing and every component fits [-1, 1], else float.
+  auto normals = [&](const std::vector<Float3>& x, bool bounds) {
+    return quantize && max_abs(x) <= 1.0 ? b.snorm<int8_t>(x, bounds) : b.floats(x, bounds);
+  };
+  prim.attributes["POSITION"] = positions(to_floats(P[0], c, s));
+  prim.attributes["NORMAL"] = normals(to_floats(N[0], Vec3::Zero(), 1.0), false);
+  std::vector<std::string> names;
+  for (int32_t k = 1; k < K; ++k) {
+    std::map<std::string, int> target;
+    target["POSITION"] = positions(differences(P[k], P[0], s));
+    target["NORMAL"] = normals(differences(N[k], N[0], 1.0), false);
+    prim.targets.push_back(target);
+    char name[48];
+    std::snprintf(name, sizeof name, "t=%.4g", time(k));
+    names.push_back(name);
+  }
+
+  tinygltf::Mesh mesh;
+  mesh.name = "morph";
+  mesh.primitives.push_back(prim);
+  mesh.weights.assign(K - 1, 0.0);
+  tinygltf::Value::Object extras;
+  extras["targetNames"] = string_array(names);
+  mesh.extras = tinygltf::Value(extras);
+  b.model.meshes.push_back(mesh);
+
+  tinygltf::Material mat;
+  mat.name = "morph";
+  mat.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
+  mat.pbrMetallicRoughness.metallicFactor = 0.0;
+  mat.pbrMetallicRoughness.roughnessFactor = 0.6;
+  b.model.materials.push_back(mat);
+
+  tinygltf::Node node;
+  node.name = "morph";
+  node.mesh = 0;
+  if (quantize) {
+    node.translation = {c.x(), c.y(), c.z()};
+    node.scale = {s, s, s};
+  }
+  b.model.nodes.push_back(node);
+  tinygltf::Scene scene;
+  scene.nodes = {0};
+  b.model.scenes.push_back(scene);
+  b.model.defaultScene = 0;
+
+  // Key k at k / (K - 1) of the duration: target k at weight 1, every other at 0.
+  std::vector<float> times(K), weights(size_t(K) * (K - 1), 0.0f);
+  for (int32_t k = 0; k < K; ++k) {
+    times[k] = float(time(k) * opt.duration);
+    if (k > 0) weights[size_t(k) * (K - 1) + (k - 1)] = 1.0f;
+  }
+  tinygltf::AnimationSampler sampler;
+  sampler.input = b.scalars(times, true);
+  sampler.output = b.scalars(weights, false);
+  sampler.interpolation = "LINEAR";
+  tinygltf::AnimationChannel channel;
+  channel.sampler = 0;
+  channel.target_node = 0;
+  channel.target_path = "weights";
+  tinygltf::Animation anim;
+  anim.name = "morph";
+  anim.samplers.push_back(sampler);
+  anim.channels.push_back(channel);
+  b.model.animations.push_back(anim);
+
+  b.model.asset.version = "2.0";
+  b.model.asset.generator = "metamorph";
+  if (quantize) {
+    b.model.extensionsUsed.push_back("KHR_mesh_quantization");
+    b.model.extensionsRequired.push_back("KHR_mesh_quantization");
+  }
+
+  std::ostringstream bytes;
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&b.model, bytes, false, true)) throw Error(path + ": glTF serialization failed");
+  const std::string data = bytes.str();
+  const std::filesystem::path tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f.write(data.data(), std::streamsize(data.size()));
+    if (!f) throw Error(path + ": write failed");
+  }
+  std::filesystem::rename(tmp, path);
+  rep.bytes = int64_t(data.size());
+  rep.seconds = timer.seconds();
+  return rep;
+}
+
+}  // namespace mm
