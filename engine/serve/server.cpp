@@ -84,7 +84,10 @@ Server::Server(const ServeOptions& opt, const Exec& exec) : impl_(std::make_uniq
   h.set_error_handler([limit = opt.max_upload_bytes](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
     std::string msg = "HTTP status " + std::to_string(res.status);
-    if (res.status == 413) msg = "the upload is larger than the limit of " + std::to_string(limit) + " bytes";
+    if (res.status == 413)
+      msg = req.get_header_value("Content-Type") == "application/x-www-form-urlencoded"
+                ? "a form-encoded body is limited to 8 KiB: send the file as application/octet-stream"
+                : "the upload is larger than the limit of " + std::to_string(limit) + " bytes";
     if (res.status == 404) msg = "no such resource: " + req.path;
     if (res.status == 400) msg = "bad request";
     error_reply(res, res.status, msg);
@@ -116,12 +119,18 @@ Server::Server(const ServeOptions& opt, const Exec& exec) : impl_(std::make_uniq
           for (const auto& e : fs::directory_iterator(dir)) {
             const std::string name = e.path().filename().string();
             if (name.empty() || name[0] == '.') continue;
+            const std::string path = rel.empty() ? name : rel + "/" + name;
+            try {
+              resolve_under_root(s.opt.root, path);  // a symlink out of the root is not listed
+            } catch (const InputError&) {
+              continue;
+            }
             const bool folder = e.is_directory();
             std::string ext = e.path().extension().string();
             std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
             if (!folder && ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl" && ext != ".json")
               continue;
-            entries.push_back({{"name", name}, {"path", rel.empty() ? name : rel + "/" + name}, {"folder", folder}});
+            entries.push_back({{"name", name}, {"path", path}, {"folder", folder}});
           }
           std::sort(entries.begin(), entries.end(),
                     [](const nlohmann::json& a, const nlohmann::json& b) { return a["path"] < b["path"]; });
@@ -161,7 +170,7 @@ Server::Server(const ServeOptions& opt, const Exec& exec) : impl_(std::make_uniq
   h.Get(R"(/api/jobs/([A-Za-z0-9]+)/events)", guarded([&wb](const httplib::Request& req, httplib::Response& res) {
           const std::string id = req.matches[1];
           wb.job_status(id);  // throws for an unknown job: a JSON 422 answer
-          auto seen = std::make_shared<nlohmann::json>();
+          auto seen = std::make_shared<nlohmann::json>(nlohmann::json::object());
           res.set_header("Cache-Control", "no-cache");
           res.set_chunked_content_provider("text/event-stream", [&wb, id, seen](size_t, httplib::DataSink& sink) {
             try {

@@ -4,6 +4,7 @@
 #include <archive_entry.h>
 
 #include <algorithm>
+#include <ctime>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -50,6 +51,7 @@ void zip_frames(const fs::path& frames_dir, const fs::path& out) {
     archive_entry_set_size(e, static_cast<la_int64_t>(fs::file_size(files[i])));
     archive_entry_set_filetype(e, AE_IFREG);
     archive_entry_set_perm(e, 0644);
+    archive_entry_set_mtime(e, std::time(nullptr), 0);
     ok = archive_write_header(a, e) == ARCHIVE_OK;
     std::ifstream f(files[i], std::ios::binary);
     while (ok && f) {
