@@ -96,6 +96,15 @@ foreach(src IN LISTS test_srcs)
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
+# The web tests (Node.js, tests/web/*.test.mjs): the workbench in headless Chromium, the server's refusals,
+# the Khronos glTF-Validator on the shared pairs' glb files (skipped without the shared models).
+find_program(NODE_EXECUTABLE node REQUIRED)
+foreach(name workbench serve_security glb_shared_pairs)
+  add_test(NAME web_${name} COMMAND ${NODE_EXECUTABLE} tests/web/${name}.test.mjs WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(web_${name} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+    ENVIRONMENT "MM_CLI=$<TARGET_FILE:metamorph>;MM_SHARED_MODELS=${MM_SHARED_MODELS};MM_ARTIFACTS=${CMAKE_SOURCE_DIR}/bench-results/workbench")
+endforeach()
+
 # Benchmarks: bench/bench_<module>_*.cpp, linked like the tests.
 if(MM_BUILD_BENCH)
   file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)

@@ -68,7 +68,7 @@ std::string content_type(const std::string& name) {
   if (name.size() > 4 && name.substr(name.size() - 4) == ".glb") return "model/gltf-binary";
   if (name.size() > 5 && name.substr(name.size() - 5) == ".json") return "application/json";
   if (name.size() > 4 && name.substr(name.size() - 4) == ".zip") return "application/zip";
-  return "text/plain";
+  return "application/octet-stream";  // OBJ: not text/plain, which httplib would compress (slowly)
 }
 
 }  // namespace
@@ -102,6 +102,10 @@ Server::Server(const ServeOptions& opt, const Exec& exec) : impl_(std::make_uniq
     }
     error_reply(res, 500, msg);
   });
+  // httplib compresses text/* and application/javascript answers on the fly when the client accepts it,
+  // with brotli at its slowest quality: three.js (1.5 MB) then took 10 s to arrive. The scripts go out as
+  // application/x-javascript (a JavaScript MIME type that it leaves alone), and big files as binary.
+  h.set_file_extension_and_mimetype_mapping("js", "application/x-javascript");
   h.set_mount_point("/", opt.web_dir.string());
   h.set_mount_point("/vendor/three", opt.three_dir.string());
 

@@ -80,7 +80,8 @@ class View {
     if (box.isEmpty()) return this.render();
     const sphere = box.getBoundingSphere(new THREE.Sphere());
     this.radius = sphere.radius;
-    const d = sphere.radius / Math.sin(THREE.MathUtils.degToRad(this.camera.fov / 2)) * 1.05;
+    const half = THREE.MathUtils.degToRad(this.camera.fov / 2);
+    const d = sphere.radius / Math.sin(Math.min(half, Math.atan(Math.tan(half) * this.camera.aspect)));
     this.camera.position.copy(sphere.center).add(new THREE.Vector3(0, 0, d));
     this.camera.near = d / 100;
     this.camera.far = d * 10;
@@ -129,7 +130,7 @@ function marker(i, p, r, color) {
   dot.position.copy(p);
   const s = label(String(i), color);
   s.position.copy(p);
-  s.scale.setScalar(4 * r);
+  s.scale.setScalar(5 * r);
   s.renderOrder = 10;
   g.add(dot, s);
   return g;
@@ -295,7 +296,7 @@ function refreshMarkers() {
     const m = sides[side].model;
     if (!m) continue;
     m.markers.clear();
-    const r = m.object.geometry.boundingSphere.radius * 0.015;
+    const r = m.object.geometry.boundingSphere.radius * 0.02;
     const pos = m.object.geometry.attributes.position;
     pairs.forEach((p, i) => {
       if (p[side] === null || !m.fileToVertex.has(p[side])) return;
@@ -464,6 +465,15 @@ async function loadResults(id) {
   gltf.scene.traverse((o) => (o.isMesh && o.morphTargetInfluences ? (mesh = o) : null));
   if (!mesh) throw new Error('morph.glb has no morph targets');
   mesh.material = new THREE.MeshStandardMaterial({ color: 0xc9c2b8, roughness: 0.6, side: THREE.DoubleSide });
+  // The bounds of the key frames themselves (three.js adds every target's box to the base box, which
+  // frames the morph far too loosely).
+  const g = mesh.geometry, base = g.attributes.position, box = new THREE.Box3(), p = new THREE.Vector3();
+  for (let i = 0; i < base.count; ++i) box.expandByPoint(p.fromBufferAttribute(base, i));
+  for (const d of g.morphAttributes.position)
+    for (let i = 0; i < base.count; ++i)
+      box.expandByPoint(p.fromBufferAttribute(d, i).add(new THREE.Vector3().fromBufferAttribute(base, i)));
+  g.boundingBox = box;
+  g.boundingSphere = box.getBoundingSphere(new THREE.Sphere());
   morph = { mesh, targets: mesh.morphTargetInfluences.length, duration: gltf.animations[0]?.duration ?? 2 };
   player.set(gltf.scene);
   el('t').disabled = el('play-pause').disabled = false;
@@ -486,9 +496,14 @@ async function showStage() {
     const m = await stageMesh(name);
     const g = geometryOf(m);
     const wire = which === 'morph';
-    const o = new THREE.Mesh(g, new THREE.MeshStandardMaterial({ color, wireframe: wire, roughness: 0.8, flatShading: !wire }));
     const group = new THREE.Group();
-    group.add(o);
+    group.add(new THREE.Mesh(g, new THREE.MeshStandardMaterial({ color, roughness: 0.8, flatShading: true,
+                                                                 polygonOffset: wire, polygonOffsetFactor: 1,
+                                                                 polygonOffsetUnits: 1 })));
+    // The morph mesh's edges, translucent: where it is dense they darken the surface.
+    if (wire)
+      group.add(new THREE.Mesh(g, new THREE.MeshBasicMaterial({ color: 0x173d1a, wireframe: true, transparent: true,
+                                                                 opacity: 0.35 })));
     // The features on the spheres (their vertices are the model's, in order).
     if (key && (which === 'unwarped' || which === 'sphere')) {
       const model = sides[key].model;
@@ -564,6 +579,14 @@ window.metamorph = {
     return { positions: out, matrix: morph.mesh.matrixWorld.elements };
   },
   pairs: () => pairs.map((p) => ({ ...p })),
+  // Client coordinates of a file vertex of one side's model, as its view shows it.
+  screenOf(side, fileId) {
+    const s = sides[side], m = s.model;
+    const p = new THREE.Vector3().fromBufferAttribute(m.object.geometry.attributes.position, m.fileToVertex.get(fileId));
+    p.project(s.view.camera);
+    const r = s.view.canvas.getBoundingClientRect();
+    return [r.left + ((p.x + 1) / 2) * r.width, r.top + ((1 - p.y) / 2) * r.height];
+  },
 };
 
 listRoot().catch(fail);
