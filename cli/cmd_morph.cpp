@@ -48,9 +48,13 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
       ->capture_default_str();
   sub.add_flag("--no-glb", [&a](int64_t) { a.opt.glb.enabled = false; }, "do not write DIR/morph.glb");
   sub.add_option("--glb-keys", a.opt.glb.keys,
-                 "key frames of the glb for a non-linear interpolation (K - 1 morph targets; t = 0 and 1 "
-                 "included)")
-      ->check(CLI::Range(2, 256))
+                 "key frames of the glb for the pose interpolation (K - 1 morph targets, t = 0 and 1 included); "
+                 "0: the fewest of 2, 3, 5, 9, ... 65 within --glb-key-error")
+      ->check(CLI::Range(0, 256) & !CLI::IsMember({1}))
+      ->capture_default_str();
+  sub.add_option("--glb-key-error", a.opt.glb.key_error,
+                 "--glb-keys 0: largest distance of the glb's path from the exact one, relative to the diagonal")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub.add_option("--duration", a.opt.glb.duration, "seconds the glb animation takes")
       ->check(CLI::PositiveNumber)

@@ -155,6 +155,22 @@ TEST_F(GltfWrite, ReportedKeyErrorIsTheFilesErrorHalfwayBetweenKeys) {
             r.key_error_relative / 10);
 }
 
+TEST_F(GltfWrite, AutoKeysAreTheFewestLevelWithinTheTolerance) {
+  GlbOptions opt;  // keys = 0: auto
+  opt.key_error = 0.003;
+  const GlbReport r = write_glb(file("a.glb"), path.mesh.F, path, false, opt, Exec{});
+  EXPECT_LE(r.key_error_relative, opt.key_error);
+  ASSERT_GT(r.keys, 2);
+  EXPECT_EQ((r.keys - 1) & (r.keys - 2), 0) << r.keys;  // 2^j + 1 keys
+  // The level below is over the tolerance.
+  opt.keys = (r.keys - 1) / 2 + 1;
+  EXPECT_GT(write_glb(file("b.glb"), path.mesh.F, path, false, opt, Exec{}).key_error_relative, 0.003);
+  // And the file is what a fixed K gives.
+  opt.keys = r.keys;
+  write_glb(file("c.glb"), path.mesh.F, path, false, opt, Exec{});
+  EXPECT_EQ(fs::file_size(file("a.glb")), fs::file_size(file("c.glb")));
+}
+
 TEST_F(GltfWrite, LinearPathIsOneTargetAndExact) {
   const std::vector<Vec3> P0 = at(0), P1 = at(1);
   const PositionsAt lin = [&](double t, std::vector<Vec3>& out) {

@@ -17,6 +17,8 @@
 namespace mm {
 namespace {
 
+constexpr int32_t kMaxAutoKeys = 65;
+
 using Float3 = std::array<float, 3>;
 
 // Area-weighted vertex normals of (V, F); a vertex whose faces have no area gets +z.
@@ -181,41 +183,74 @@ GlbCompression parse_glb_compression(const std::string& s) {
 
 const char* to_string(GlbCompression c) { return c == GlbCompression::None ? "none" : "quantize"; }
 
+// Positions at the times T, side by side on the parallel path.
+std::vector<std::vector<Vec3>> evaluate(const PositionsAt& at, const std::vector<double>& T, const Exec& exec) {
+  std::vector<std::vector<Vec3>> P(T.size());
+  mm::for_range(exec.serial, size_t(0), T.size(), 1, [&](size_t lo, size_t hi) {
+    for (size_t i = lo; i < hi; ++i) at(T[i], P[i]);
+  });
+  return P;
+}
+
+Eigen::AlignedBox3d bounds(const std::vector<Vec3>& V) {
+  Eigen::AlignedBox3d b;
+  for (const Vec3& p : V) b.extend(p);
+  return b;
+}
+
+// Largest distance between the chords of consecutive keys P and the exact positions M halfway between.
+double chord_error(const std::vector<std::vector<Vec3>>& P, const std::vector<std::vector<Vec3>>& M, double diag) {
+  double e = 0;
+  for (size_t k = 0; k < M.size(); ++k)
+    for (size_t i = 0; i < M[k].size(); ++i) e = std::max(e, (0.5 * (P[k][i] + P[k + 1][i]) - M[k][i]).norm());
+  return e / std::max(diag, 1e-300);
+}
+
 GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const PositionsAt& at, bool linear,
                     const GlbOptions& opt, const Exec& exec) {
-  if (opt.keys < 2) throw InputError("--glb-keys must be at least 2");
+  if (opt.keys != 0 && opt.keys < 2) throw InputError("--glb-keys must be 0 (auto) or at least 2");
   if (!(opt.duration > 0) || !std::isfinite(opt.duration)) throw InputError("--duration must be positive");
+  if (!(opt.key_error > 0)) throw InputError("--glb-key-error must be positive");
   Timer timer;
   GlbReport rep;
-  const int32_t K = linear ? 2 : opt.keys;
-  rep.keys = K;
-  rep.targets = K - 1;
 
-  // The key frames and their normals, and (for a non-linear path) the exact positions halfway between.
-  std::vector<std::vector<Vec3>> P(K), N(K), mid(linear ? 0 : K - 1);
-  auto time = [&](int32_t k) { return double(k) / double(K - 1); };
-  mm::for_range(exec.serial, int32_t(0), int32_t(2 * K - 1), 1, [&](int32_t lo, int32_t hi) {
-    for (int32_t i = lo; i < hi; ++i) {
-      if (i < K) {
-        at(time(i), P[i]);
-        vertex_normals(P[i], F, N[i]);
-      } else if (!linear) {
-        at(0.5 * (time(i - K) + time(i - K + 1)), mid[i - K]);
+  // The key frames, evenly spaced. A linear path: its two ends. Fixed K: K keys, checked halfway between.
+  // Auto: 2, 3, 5, 9, ... keys, each level's midpoints the next level's new keys, until the error halfway
+  // between keys is within opt.key_error (or kMaxAutoKeys).
+  std::vector<double> T = {0.0, 1.0};
+  if (!linear && opt.keys > 2) {
+    T.resize(opt.keys);
+    for (int32_t k = 0; k < opt.keys; ++k) T[k] = double(k) / double(opt.keys - 1);
+  }
+  std::vector<std::vector<Vec3>> P = evaluate(at, T, exec);
+  const double diag = std::max(bounds(P.front()).diagonal().norm(), bounds(P.back()).diagonal().norm());
+  while (!linear) {
+    std::vector<double> mid(T.size() - 1);
+    for (size_t k = 0; k + 1 < T.size(); ++k) mid[k] = 0.5 * (T[k] + T[k + 1]);
+    std::vector<std::vector<Vec3>> M = evaluate(at, mid, exec);
+    rep.key_error_relative = chord_error(P, M, diag);
+    if (opt.keys != 0 || rep.key_error_relative <= opt.key_error || int32_t(T.size()) >= kMaxAutoKeys) break;
+    std::vector<double> T2;
+    std::vector<std::vector<Vec3>> P2;
+    for (size_t k = 0; k < T.size(); ++k) {
+      T2.push_back(T[k]);
+      P2.push_back(std::move(P[k]));
+      if (k < mid.size()) {
+        T2.push_back(mid[k]);
+        P2.push_back(std::move(M[k]));
       }
     }
+    T = std::move(T2);
+    P = std::move(P2);
+  }
+  const int32_t K = int32_t(T.size());
+  rep.keys = K;
+  rep.targets = K - 1;
+  std::vector<std::vector<Vec3>> N(K);
+  mm::for_range(exec.serial, int32_t(0), K, 1, [&](int32_t lo, int32_t hi) {
+    for (int32_t k = lo; k < hi; ++k) vertex_normals(P[k], F, N[k]);
   });
   const size_t n = P[0].size();
-  auto diagonal = [](const std::vector<Vec3>& V) {
-    Eigen::AlignedBox3d b;
-    for (const Vec3& p : V) b.extend(p);
-    return b;
-  };
-  const Eigen::AlignedBox3d b0 = diagonal(P[0]), b1 = diagonal(P[K - 1]);
-  const double diag = std::max(b0.diagonal().norm(), b1.diagonal().norm());
-  for (size_t k = 0; k < mid.size(); ++k)
-    for (size_t i = 0; i < n; ++i)
-      rep.key_error_relative =
-          std::max(rep.key_error_relative, (0.5 * (P[k][i] + P[k + 1][i]) - mid[k][i]).norm() / std::max(diag, 1e-300));
 
   // The quantization frame: positions and position deltas all within [-1, 1] after (x - c) / s.
   const bool quantize = opt.compression == GlbCompression::Quantize;
@@ -223,7 +258,7 @@ GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const Po
   double s = 1.0;
   if (quantize) {
     Eigen::AlignedBox3d all;
-    for (const auto& V : P) all.extend(diagonal(V));
+    for (const auto& V : P) all.extend(bounds(V));
     c = all.center();
     s = 0.5 * all.sizes().maxCoeff();
     for (int32_t k = 1; k < K; ++k)
@@ -250,7 +285,7 @@ GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const Po
     target["NORMAL"] = normals(differences(N[k], N[0], 1.0), false);
     prim.targets.push_back(target);
     char name[48];
-    std::snprintf(name, sizeof name, "t=%.4g", time(k));
+    std::snprintf(name, sizeof name, "t=%.4g", T[k]);
     names.push_back(name);
   }
 
@@ -286,7 +321,7 @@ GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const Po
   // Key k at k / (K - 1) of the duration: target k at weight 1, every other at 0.
   std::vector<float> times(K), weights(size_t(K) * (K - 1), 0.0f);
   for (int32_t k = 0; k < K; ++k) {
-    times[k] = float(time(k) * opt.duration);
+    times[k] = float(T[k] * opt.duration);
     if (k > 0) weights[size_t(k) * (K - 1) + (k - 1)] = 1.0f;
   }
   tinygltf::AnimationSampler sampler;

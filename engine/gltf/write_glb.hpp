@@ -4,7 +4,8 @@
 // target k holding the position (and normal) deltas P(t_k) - P(0); an animation of the mesh weights
 // blends consecutive key frames: on [t_{k-1}, t_k] target k - 1 goes from weight 1 to 0 and target k
 // from 0 to 1, so the file plays the key frames' piecewise linear path over `duration` seconds. A
-// linear interpolation is exact with one target (K = 2).
+// linear interpolation is exact with one target (K = 2). K is given, or chosen: the fewest keys, doubling
+// the intervals, whose chords are within a tolerance of the exact path halfway between keys.
 //
 // Compression: `quantize` stores positions and position deltas as 16-bit normalized integers and
 // normals as 8-bit ones (KHR_mesh_quantization, quantized with meshoptimizer), the node's scale and
@@ -29,7 +30,10 @@ enum class GlbCompression { None, Quantize };
 
 struct GlbOptions {
   bool enabled = true;
-  int32_t keys = 9;        // key frames for a non-linear path (t = 0 and t = 1 included); >= 2
+  // Key frames of a non-linear path (t = 0 and t = 1 included), >= 2; 0: the fewest of 2, 3, 5, 9, ...
+  // 65 whose path is within key_error of the exact one halfway between keys.
+  int32_t keys = 0;
+  double key_error = 0.002;  // relative to the bounding-box diagonal
   double duration = 2.0;   // seconds the animation takes
   GlbCompression compression = GlbCompression::None;
 };

@@ -235,8 +235,8 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   Timer total, t;
   const Exec& exec = opt.exec;
   if (opt.frames < 0) throw InputError("--frames must be >= 0");
-  if (opt.glb.enabled && (opt.glb.keys < 2 || !(opt.glb.duration > 0)))
-    throw InputError("--glb-keys must be >= 2 and --duration > 0");
+  if (opt.glb.enabled && ((opt.glb.keys != 0 && opt.glb.keys < 2) || !(opt.glb.duration > 0)))
+    throw InputError("--glb-keys must be 0 (auto) or >= 2, and --duration > 0");
   MorphComputation c = compute_morph(source, target, opt, progress);
   if (computed) computed(c);
   const Side &src = c.src, &tgt = c.tgt;
@@ -327,7 +327,8 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"topology", to_string(opt.topology)},
         {"interpolation", to_string(opt.interpolation)},
         {"frame_precision", opt.frame_precision == Precision::Single ? "single" : "double"},
-        {"glb", {{"enabled", opt.glb.enabled}, {"keys", opt.glb.keys}, {"duration", opt.glb.duration},
+        {"glb", {{"enabled", opt.glb.enabled}, {"keys", opt.glb.keys}, {"key_error", opt.glb.key_error},
+                 {"duration", opt.glb.duration},
                  {"compression", to_string(opt.glb.compression)}}},
         {"serial", exec.serial},
         {"threads", exec.threads}}},

@@ -238,7 +238,8 @@ std::string Workbench::start_job(const nlohmann::json& request) {
     throw InputError(std::string("run request: ") + e.what());
   }
   if (opt.frames < 0 || opt.frames > 1000) throw InputError("frames must be within 0..1000");
-  if (opt.glb.keys < 2 || opt.glb.keys > 256) throw InputError("glb_keys must be within 2..256");
+  if (opt.glb.keys == 1 || opt.glb.keys < 0 || opt.glb.keys > 256)
+    throw InputError("glb_keys must be 0 (auto) or within 2..256");
   nlohmann::json features = request.value("features", nlohmann::json::object());
   if (!features.is_object()) throw InputError("features must be a JSON object with \"pairs\"");
   features["source"] = src->name;
