@@ -8,7 +8,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
@@ -267,6 +266,8 @@ GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const Po
   }
 
   Builder b;
+  // The binary chunk, allocated once: indices, then per key positions and normals (float at most), padded.
+  b.model.buffers[0].data.reserve(12 * F.size() + size_t(K) * (24 * n + 8) + 8 * size_t(K) * K + 64);
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
   prim.material = 0;
@@ -345,18 +346,19 @@ GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const Po
     b.model.extensionsRequired.push_back("KHR_mesh_quantization");
   }
 
-  std::ostringstream bytes;
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&b.model, bytes, false, true)) throw Error(path + ": glTF serialization failed");
-  const std::string data = bytes.str();
+  // Straight into the file (no copy of the tens of MB in between), renamed when complete.
   const std::filesystem::path tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary);
-    f.write(data.data(), std::streamsize(data.size()));
-    if (!f) throw Error(path + ": write failed");
+    tinygltf::TinyGLTF writer;
+    if (!writer.WriteGltfSceneToStream(&b.model, f, false, true) || !f.flush()) {
+      f.close();
+      std::filesystem::remove(tmp);
+      throw Error(path + ": glTF write failed");
+    }
   }
   std::filesystem::rename(tmp, path);
-  rep.bytes = int64_t(data.size());
+  rep.bytes = int64_t(std::filesystem::file_size(path));
   rep.seconds = timer.seconds();
   return rep;
 }

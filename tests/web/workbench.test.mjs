@@ -129,6 +129,9 @@ try {
   const [share, shades] = await drawn('player');
   checks.ok(share > 0.01 && shades >= 20, 'the player canvas shows the morph at t = 0.5',
             `${(100 * share).toFixed(1)}% of pixels drawn, ${shades} shades`);
+  await byId('player').dblclick();  // frames the shape at this t
+  await page.waitForTimeout(500);
+  await byId('player').screenshot({ path: join(artifacts, 'player-t05-framed.png') });
   for (const id of ['source-view', 'target-view', 'stage-view']) {
     const [s, n] = await drawn(id);
     checks.ok(s > 0.01 && n >= 20, `the ${id} canvas is drawn`, `${(100 * s).toFixed(1)}%, ${n} shades`);

@@ -75,8 +75,7 @@ class View {
     for (const o of objects) this.content.add(o);
     this.fit();
   }
-  fit() {
-    const box = new THREE.Box3().setFromObject(this.content);
+  fit(box = new THREE.Box3().setFromObject(this.content)) {
     if (box.isEmpty()) return this.render();
     const sphere = box.getBoundingSphere(new THREE.Sphere());
     this.radius = sphere.radius;
@@ -345,7 +344,7 @@ function refreshPairs() {
   el('pair-count').textContent = complete().length;
   el('pick-hint').textContent = moving
     ? `Click the new ${moving.side} vertex of pair ${moving.index + 1}.`
-    : 'Click a vertex on the source, then its partner on the target. Drag to orbit.';
+    : 'Click a vertex on the source, then its partner on the target. Drag to orbit, double-click to frame.';
   refreshMarkers();
 }
 
@@ -547,6 +546,17 @@ function setT(value) {
 }
 
 el('t').addEventListener('input', (e) => setT(Number(e.target.value)));
+
+// A double click frames what a view shows; on the player, the shape at the current t.
+for (const v of [sides.source.view, sides.target.view, stageView])
+  v.canvas.addEventListener('dblclick', () => v.fit());
+player.canvas.addEventListener('dblclick', () => {
+  if (!morph) return;
+  const { positions } = window.metamorph.morphedPositions();
+  const box = new THREE.Box3();
+  for (let i = 0; i < positions.length; i += 3) box.expandByPoint(new THREE.Vector3(positions[i], positions[i + 1], positions[i + 2]));
+  player.fit(box.applyMatrix4(morph.mesh.matrixWorld));
+});
 el('play-pause').addEventListener('click', () => {
   playing = !playing;
   el('play-pause').textContent = playing ? 'pause' : 'play';
