@@ -5,6 +5,8 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <tuple>
+
 #include "engine/check/hausdorff.hpp"
 #include "engine/core/error.hpp"
 #include "engine/morph/morph.hpp"
@@ -62,15 +64,15 @@ TEST(Morph, WritesAWholeMorph) {
     }
   HausdorffOptions h;
   h.samples = 20000;
-  EXPECT_LT(hausdorff_relative(tgt, m1, h), 1e-6);  // t = 1 is the target surface
-  // t = 0 approximates the source: the pseudo-metamesh resamples it at the density of the coarse target
-  // (~340 vertices here), so the bound is loose; the shared-pair tier asks 1% at real resolutions.
-  EXPECT_LT(hausdorff_relative(src, m0, h), 0.1);
+  // The default morph mesh (the simplified overlay) is within its tolerance (0.2% at the attached points)
+  // of both inputs; between them the bound is the shared-pair tier's 0.5%.
+  EXPECT_LT(hausdorff_relative(tgt, m1, h), 0.005);
+  EXPECT_LT(hausdorff_relative(src, m0, h), 0.005);
   // The sphere outputs keep the inputs' own vertex order and faces.
   const TriMesh s0 = read_mesh((out / "sphere_source.obj").string());
   EXPECT_EQ(s0.F, src.F);
   EXPECT_TRUE(validate_sphere_embedding(s0.V, s0.F).ok());
-  EXPECT_GE(r["morph"]["vertices"].get<int64_t>(), tgt.num_vertices());
+  EXPECT_LE(r["morph"]["vertices"].get<int64_t>(), 1.2 * static_cast<double>(src.num_vertices() + tgt.num_vertices()));
 }
 
 TEST(Morph, FeaturesCoincideAfterTheWarp) {
@@ -102,6 +104,22 @@ TEST(Morph, SourceTopologyKeepsTheSourceMesh) {
   h.samples = 0;
   // Every mapped vertex lies on the target surface.
   EXPECT_LT(hausdorff_one_sided(TriMesh{c.end, c.start.F}, make_shape("u-capsule", 10), h).max, 1e-9);
+}
+
+// --topology overlay is both inputs exactly; --topology pseudo (the paper's) is the target at t = 1 and
+// approximates the source at t = 0.
+TEST(Morph, OverlayIsBothInputsAndPseudoIsTheTargetAtTOne) {
+  Inputs in;
+  const TriMesh src = read_mesh(in.source), tgt = make_shape("u-capsule", 10);
+  HausdorffOptions h;
+  h.samples = 20000;
+  for (const auto& [topology, at_start, at_end] : {std::tuple{Topology::Overlay, 1e-9, 1e-9}, std::tuple{Topology::Pseudo, 0.1, 1e-6}}) {
+    MorphOptions o = small_options();
+    o.topology = topology;
+    const MorphComputation c = compute_morph(in.source, in.target, o);
+    EXPECT_LT(hausdorff_relative(src, c.start, h), at_start) << to_string(topology);
+    EXPECT_LT(hausdorff_relative(tgt, TriMesh{c.end, c.start.F}, h), at_end) << to_string(topology);
+  }
 }
 
 TEST(Morph, FailedRunLeavesNothing) {

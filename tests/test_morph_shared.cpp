@@ -1,7 +1,10 @@
 // Extended tier: the whole morph (paper 3.1-3.6) on the three shared pairs of ../shared/models/pairs and
-// their reverses. For each: both warped embeddings valid, the features coincide, the metamesh is closed and
-// genus 0, at t = 1 it is the target surface (Hausdorff < 1e-6 of the diagonal) and at t = 0 it is within 1%
-// of the source (two-sided Hausdorff over the bbox diagonal). Skips without the shared models.
+// their reverses, with the default morph mesh (the simplified overlay). For each: both warped embeddings
+// valid, the features coincide, the morph mesh is closed and genus 0, within 0.5% of the source at t = 0
+// and of the target at t = 1 (two-sided Hausdorff over the bbox diagonal), at most 1.2 x (N_S + N_T)
+// vertices, and at both ends no folded edge or self-intersecting face pair beyond what the input brings:
+// none where the input has none, else at most 5 x its folded edges and 25 x its intersecting pairs.
+// Skips without the shared models.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,6 +13,7 @@
 
 #include "engine/check/analyze.hpp"
 #include "engine/check/hausdorff.hpp"
+#include "engine/check/surface_defects.hpp"
 #include "engine/io/mesh_io.hpp"
 #include "engine/morph/morph.hpp"
 
@@ -43,11 +47,21 @@ void check_pair(const std::string& pair, bool reverse) {
   EXPECT_TRUE(st.closed_manifold);
   EXPECT_EQ(st.genus, 0);
   const TriMesh src = read_mesh(source), tgt = read_mesh(target);
-  EXPECT_LT(hausdorff_relative(tgt, TriMesh{c.end, c.start.F}), 1e-6);
-  const double h0 = hausdorff_relative(src, c.start);
-  EXPECT_LE(h0, 0.01);
-  std::printf("%s -> %s: metamesh %zu vertices, source Hausdorff %.4f of the diagonal\n", source.c_str(),
-              target.c_str(), c.start.V.size(), h0);
+  const double h0 = hausdorff_relative(src, c.start), h1 = hausdorff_relative(tgt, TriMesh{c.end, c.start.F});
+  EXPECT_LE(h0, 0.005);
+  EXPECT_LE(h1, 0.005);
+  EXPECT_LE(c.start.V.size(), 1.2 * static_cast<double>(src.V.size() + tgt.V.size()));
+  const Exec exec;
+  for (const auto& [input, morph] : {std::pair{&src, &c.start.V}, std::pair{&tgt, &c.end}}) {
+    const SurfaceDefects in = surface_defects(input->V, input->F, exec), out = surface_defects(*morph, c.start.F, exec);
+    EXPECT_LE(out.folded_edges, 5 * in.folded_edges);
+    EXPECT_LE(out.self_intersecting_pairs, 25 * in.self_intersecting_pairs);
+    std::printf("  folded edges %lld (input %lld), self-intersecting pairs %lld (input %lld)\n",
+                static_cast<long long>(out.folded_edges), static_cast<long long>(in.folded_edges),
+                static_cast<long long>(out.self_intersecting_pairs), static_cast<long long>(in.self_intersecting_pairs));
+  }
+  std::printf("%s -> %s: morph mesh %zu vertices, Hausdorff %.4f / %.4f of the diagonal\n", source.c_str(),
+              target.c_str(), c.start.V.size(), h0, h1);
 }
 
 }  // namespace

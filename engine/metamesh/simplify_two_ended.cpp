@@ -79,6 +79,7 @@ struct Scratch {
   std::vector<std::pair<int32_t, int32_t>> moved;  // (point, fan index)
   std::vector<Tri> fresh;              // the new faces
   std::vector<int32_t> near;           // grid candidates
+  std::vector<Vec3> lo, hi;            // the new faces' boxes
 };
 
 class TwoEnded {
@@ -146,14 +147,14 @@ class TwoEnded {
     rebuild_grids(static_cast<int64_t>(F_.size()));
   }
 
-  // Grids of the live faces with cells of about twice the mean edge length (from the area and the face
+  // Grids of the live faces with cells of about the mean edge length (from the area and the face
   // count), made again whenever the mesh has lost a third of its faces since, so that neither the cells
   // outgrow the faces nor old entries pile up.
   void rebuild_grids(int64_t faces) {
     grid_faces_ = faces;
     grid_.clear(), pass_grid_.clear();
     for (int e = 0; e < 2; ++e) {
-      const double cell = 2 * std::sqrt(2 * area_[e] / static_cast<double>(faces));
+      const double cell = std::sqrt(2 * area_[e] / static_cast<double>(faces));
       grid_.emplace_back(cell);
       pass_grid_.emplace_back(cell);
       for (int32_t f = 0; f < static_cast<int32_t>(F_.size()); ++f)
@@ -605,20 +606,36 @@ class TwoEnded {
       for (int32_t i = 0; i < j; ++i)
         for (int32_t k = i + 2; k < j; ++k)
           if (faces_intersect(P, s.fresh[i], s.fresh[k])) return false;
+      // One grid query for the whole fan, then each candidate against the new faces its box meets.
+      s.lo.resize(j), s.hi.resize(j);
+      Vec3 lo = P[v], hi = P[v];
       for (int32_t i = 0; i < j; ++i) {
         const Tri& t = s.fresh[i];
-        const Vec3 lo = P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]), hi = P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]);
-        s.near.clear();
-        grid[e].query(lo, hi, [&](int32_t f) { s.near.push_back(f); });
-        std::sort(s.near.begin(), s.near.end());
-        s.near.erase(std::unique(s.near.begin(), s.near.end()), s.near.end());
-        for (int32_t f : s.near) {
-          const Tri& g = F_[f];
-          if (fdead_[f] || g[0] == u || g[1] == u || g[2] == u) continue;  // dead, or replaced by the fan
-          const Vec3 glo = P[g[0]].cwiseMin(P[g[1]]).cwiseMin(P[g[2]]), ghi = P[g[0]].cwiseMax(P[g[1]]).cwiseMax(P[g[2]]);
-          if ((glo.array() > hi.array()).any() || (ghi.array() < lo.array()).any()) continue;
-          if (collinear(P[g[0]], P[g[1]], P[g[2]])) continue;  // a degenerate face meets nothing by this rule
-          if (faces_intersect(P, t, g)) return false;
+        s.lo[i] = P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]), s.hi[i] = P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]);
+        lo = lo.cwiseMin(s.lo[i]), hi = hi.cwiseMax(s.hi[i]);
+      }
+      // Each face once: a per-thread stamp per face slot (faces are never added).
+      thread_local std::vector<uint32_t> seen;
+      thread_local uint32_t stamp = 0;
+      if (seen.size() != F_.size()) seen.assign(F_.size(), 0), stamp = 0;
+      if (++stamp == 0) std::fill(seen.begin(), seen.end(), 0), stamp = 1;
+      s.near.clear();
+      grid[e].query(lo, hi, [&](int32_t f) {
+        if (seen[f] != stamp) seen[f] = stamp, s.near.push_back(f);
+      });
+      for (int32_t f : s.near) {
+        const Tri& g = F_[f];
+        if (fdead_[f] || g[0] == u || g[1] == u || g[2] == u) continue;  // dead, or replaced by the fan
+        const Vec3 glo = P[g[0]].cwiseMin(P[g[1]]).cwiseMin(P[g[2]]), ghi = P[g[0]].cwiseMax(P[g[1]]).cwiseMax(P[g[2]]);
+        if ((glo.array() > hi.array()).any() || (ghi.array() < lo.array()).any()) continue;
+        bool tested = false;
+        for (int32_t i = 0; i < j; ++i) {
+          if ((glo.array() > s.hi[i].array()).any() || (ghi.array() < s.lo[i].array()).any()) continue;
+          if (!tested) {
+            tested = true;
+            if (collinear(P[g[0]], P[g[1]], P[g[2]])) break;  // a degenerate face meets nothing by this rule
+          }
+          if (faces_intersect(P, s.fresh[i], g)) return false;
         }
       }
     }

@@ -30,7 +30,7 @@
 namespace mm {
 
 struct TwoEndedOptions {
-  double tolerance = 0.003;     // relative to each end's bounding-box diagonal
+  double tolerance = 0.002;     // relative to each end's bounding-box diagonal
   double length_weight = 0.01;  // x mean face area x squared edge length, per end (units of the diagonal)
   double fold_dot = -0.5;       // a new fan edge's two unit normals may not have a lower dot product
   double min_shape = 0.02;      // 4 sqrt(3) area / sum of squared edges of a new face
