@@ -157,6 +157,7 @@ class TwoEnded {
       const double cell = std::sqrt(2 * area_[e] / static_cast<double>(faces));
       grid_.emplace_back(cell);
       pass_grid_.emplace_back(cell);
+      if (!opt_.check_intersections[e]) continue;
       for (int32_t f = 0; f < static_cast<int32_t>(F_.size()); ++f)
         if (!fdead_[f]) insert(e, f, grid_[e]);
     }
@@ -224,7 +225,8 @@ class TwoEnded {
         }
         collapse(taken[i], scratch_[i]);
         for (int e = 0; e < 2; ++e)
-          for (int32_t x : scratch_[i].fan) insert(e, x / 3, grid_[e]), insert(e, x / 3, pass_grid_[e]);
+          if (opt_.check_intersections[e])
+            for (int32_t x : scratch_[i].fan) insert(e, x / 3, grid_[e]), insert(e, x / 3, pass_grid_[e]);
       }
       dirty_.clear();
       again.clear();
@@ -593,7 +595,8 @@ class TwoEnded {
 
   // No face of v's new fan (s.fan) meets, at either end, a face outside u's old star other than by a
   // shared vertex or edge (kernels/tri_tri.hpp faces_intersect, CGAL's rule, exact), nor a non-adjacent
-  // face of the fan itself. The candidates come from the grids (one per end).
+  // face of the fan itself. The candidates come from the grids (one per end; the fan itself only at an
+  // end left out of check_intersections).
   bool intersection_free(int32_t h, Scratch& s, const FaceGrid* grid) const {
     const int32_t u = from(h), v = to(h), j = static_cast<int32_t>(s.fan.size());
     for (int e = 0; e < 2; ++e) {
@@ -606,6 +609,7 @@ class TwoEnded {
       for (int32_t i = 0; i < j; ++i)
         for (int32_t k = i + 2; k < j; ++k)
           if (faces_intersect(P, s.fresh[i], s.fresh[k])) return false;
+      if (!opt_.check_intersections[e]) continue;
       // One grid query for the whole fan, then each candidate against the new faces its box meets.
       s.lo.resize(j), s.hi.resize(j);
       Vec3 lo = P[v], hi = P[v];

@@ -13,7 +13,8 @@
 //   - at t = 0 or t = 1 an edge of the new fan folds (unit normals' dot below fold_dot), or a new face is
 //     a needle (shape below min_shape, unless no better than the face it replaces was);
 //   - at t = 0 or t = 1 a new face meets another face other than at a shared vertex or edge (exact,
-//     CGAL's rule; kernels/tri_tri.hpp), so the morph mesh intersects itself only where an input does;
+//     CGAL's rule; kernels/tri_tri.hpp), so the morph mesh intersects itself only where an input does
+//     (at the ends in check_intersections: the caller may leave an end out and verify it afterwards);
 //   - at t = 0 or t = 1 an overlay vertex removed so far lies farther than tolerance x (that end's bbox
 //     diagonal) from the face that now covers it on the sphere. Every removed vertex stays attached to
 //     the face whose spherical triangle holds it, so this bounds the distance from every input vertex
@@ -35,6 +36,7 @@ struct TwoEndedOptions {
   double fold_dot = -0.5;       // a new fan edge's two unit normals may not have a lower dot product
   double min_shape = 0.02;      // 4 sqrt(3) area / sum of squared edges of a new face
   int32_t rounds = 2;           // retries of every refused candidate once none is left
+  bool check_intersections[2] = {true, true};  // the exact intersection check, per end (source, target)
   std::vector<int32_t> pinned;  // vertices never removed
 };
 

@@ -7,6 +7,7 @@
 
 #include "engine/check/hausdorff.hpp"
 #include "engine/check/prepare_input.hpp"
+#include "engine/check/surface_defects.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
 #include "engine/core/timer.hpp"
@@ -109,6 +110,34 @@ nlohmann::json side_json(const Side& s) {
           {"warnings", s.in.warnings},
           {"read_seconds", s.t_read},
           {"sphere", s.sphere.report.to_json()}};
+}
+
+// The two-ended simplification of the overlay (engine/metamesh/simplify_two_ended.hpp). Its exact
+// intersection check runs per collapse only at an end whose input intersects itself; a clean end is
+// checked afterwards, whole (engine/check/surface_defects.hpp), and if the morph mesh intersects itself
+// there, the simplification runs again from the overlay with that end checked per collapse too. Either way
+// a clean input gives a morph mesh without self-intersections at its end, decided exactly.
+nlohmann::json simplify_overlay(Overlay& o, const TriMesh& source, const TriMesh& target,
+                                const std::vector<FeaturePair>& pairs, TwoEndedOptions two, const Exec& exec) {
+  for (const FeaturePair& p : pairs) two.pinned.push_back(p.source);  // overlay vertex = source vertex
+  const TriMesh* input[2] = {&source, &target};
+  for (int e = 0; e < 2; ++e) two.check_intersections[e] = count_self_intersections(input[e]->V, input[e]->F, exec) > 0;
+  const Overlay whole = two.check_intersections[0] && two.check_intersections[1] ? Overlay{} : o;
+  int runs = 0;
+  for (;;) {
+    ++runs;
+    nlohmann::json r = simplify_two_ended(o, two, exec);
+    bool again = false;
+    for (int e = 0; e < 2; ++e)
+      if (!two.check_intersections[e] && count_self_intersections(e ? o.target_pos : o.source_pos, o.F, exec) > 0)
+        two.check_intersections[e] = again = true;
+    if (!again) {
+      r["runs"] = runs;
+      r["checked_per_collapse"] = {{"source", two.check_intersections[0]}, {"target", two.check_intersections[1]}};
+      return r;
+    }
+    o = whole;
+  }
 }
 
 }  // namespace
@@ -220,9 +249,7 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
     validate(o, exec);
     c.metamesh_report = {{"overlay", o.report}};
     if (opt.topology == Topology::Metamesh) {
-      TwoEndedOptions two = opt.two_ended;
-      for (const FeaturePair& p : c.pairs) two.pinned.push_back(p.source);  // overlay vertex = source vertex
-      c.metamesh_report["simplification"] = simplify_two_ended(o, two, exec);
+      c.metamesh_report["simplification"] = simplify_overlay(o, src.in.mesh, tgt.in.mesh, c.pairs, opt.two_ended, exec);
       validate(o, exec);
     }
     c.start.F = std::move(o.F);
