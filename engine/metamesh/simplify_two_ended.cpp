@@ -593,8 +593,19 @@ class TwoEnded {
     grid.insert(f, a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c));
   }
 
+  // Some face of from(h)'s old star meets g (exact): a new face may meet g where the star it replaces
+  // already did, so an input's own intersections stay, in pieces, without blocking the collapses there.
+  bool star_meets(int32_t h, const Vec3* P, const Tri& g) const {
+    int32_t x = h;
+    for (int32_t i = 0; i < deg_[from(h)]; ++i, x = ccw(x)) {
+      const Tri& t = F_[x / 3];
+      if (!collinear(P[t[0]], P[t[1]], P[t[2]]) && faces_intersect(P, t, g)) return true;
+    }
+    return false;
+  }
+
   // No face of v's new fan (s.fan) meets, at either end, a face outside u's old star other than by a
-  // shared vertex or edge (kernels/tri_tri.hpp faces_intersect, CGAL's rule, exact), nor a non-adjacent
+  // shared vertex or edge (unless a face of the old star met it too) (kernels/tri_tri.hpp faces_intersect, CGAL's rule, exact), nor a non-adjacent
   // face of the fan itself. The candidates come from the grids (one per end; the fan itself only at an
   // end left out of check_intersections).
   bool intersection_free(int32_t h, Scratch& s, const FaceGrid* grid) const {
@@ -639,7 +650,7 @@ class TwoEnded {
             tested = true;
             if (collinear(P[g[0]], P[g[1]], P[g[2]])) break;  // a degenerate face meets nothing by this rule
           }
-          if (faces_intersect(P, s.fresh[i], g)) return false;
+          if (faces_intersect(P, s.fresh[i], g) && !star_meets(h, P, g)) return false;
         }
       }
     }
