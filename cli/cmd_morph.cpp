@@ -23,7 +23,8 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
       ->capture_default_str();
   sub.add_option("--topology", a.topology, "metamesh | source | target")->capture_default_str();
   sub.add_option("--interpolation", a.interpolation,
-                 "pose: shapes in a common frame, pose interpolated; linear: eq. (7) in input coordinates")
+                 "rigid: as-rigid-as-possible in a common frame, pose interpolated; pose: eq. (7) in the common "
+                 "frame, pose interpolated; linear: eq. (7) in input coordinates")
       ->capture_default_str();
   sub.add_option("--steps", a.opt.warp.steps, "RBF warp steps K (paper: 10-100)")->capture_default_str();
   sub.add_option("--radius", a.opt.warp.radius, "RBF support radius (chord length on the unit sphere)")

@@ -140,12 +140,11 @@ std::vector<BatchPair> read_manifest(const std::string& path) {
         throw InputError(where + ": \"frames\" must be an integer in 0..100000");
       p.frames = e["frames"].get<int32_t>();
     }
-    if (e.contains("topology")) {
-      try {
-        p.topology = parse_topology(str("topology", true));
-      } catch (const InputError& err) {
-        throw InputError(where + ": " + err.what());
-      }
+    try {
+      if (e.contains("topology")) p.topology = parse_topology(str("topology", true));
+      if (e.contains("interpolation")) p.interpolation = parse_interpolation(str("interpolation", true));
+    } catch (const InputError& err) {
+      throw InputError(where + ": " + err.what());
     }
     out.push_back(std::move(p));
   }
@@ -169,7 +168,7 @@ bool output_complete(const fs::path& dir, const BatchPair& p) {
   const nlohmann::json& o = r["options"];
   if (r["source"].value("path", "") != p.source || r["target"].value("path", "") != p.target ||
       o.value("features", "") != p.features || o.value("frames", -1) != p.frames ||
-      o.value("topology", "") != to_string(p.topology))
+      o.value("topology", "") != to_string(p.topology) || o.value("interpolation", "") != to_string(p.interpolation))
     return false;
   for (const char* name : {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj"})
     if (!fs::is_regular_file(dir / name)) return false;
@@ -236,6 +235,7 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
         mo.features = p.features;
         mo.frames = p.frames;
         mo.topology = p.topology;
+        mo.interpolation = p.interpolation;
         try {
           arena.execute([&] {
             const nlohmann::json r = morph_files(p.source, p.target, mo, dir, [&](const std::string& stage) {

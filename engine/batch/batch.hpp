@@ -18,9 +18,11 @@ struct BatchPair {
   std::string source, target, features;  // resolved paths (relative ones against the manifest's folder)
   int32_t frames = 30;
   Topology topology = Topology::Metamesh;
+  Interpolation interpolation = MorphOptions{}.interpolation;
 };
 
-// Reads a manifest: {"pairs": [{"name", "source", "target", "features"?, "frames"?, "topology"?}, ...]}
+// Reads a manifest: {"pairs": [{"name", "source", "target", "features"?, "frames"?, "topology"?,
+// "interpolation"?}, ...]}
 // (or the bare array). Throws mm::ReadError if it cannot be read, mm::InputError for bad JSON, a missing
 // key, a wrong type, an unsafe or duplicate name (the message names the manifest and the entry).
 std::vector<BatchPair> read_manifest(const std::string& path);
@@ -33,7 +35,7 @@ struct BatchOptions {
   int32_t jobs = 0;          // pairs morphed at once (0: chosen from the inputs' sizes)
   bool resume = false;       // skip pairs whose output is complete and valid
   int32_t shard_k = 1, shard_n = 1;
-  MorphOptions morph;        // frames/topology/features are taken per pair from the manifest
+  MorphOptions morph;        // frames/topology/interpolation/features are taken per pair from the manifest
   bool progress = true;      // progress line on stderr
 };
 

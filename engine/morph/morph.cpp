@@ -1,7 +1,5 @@
 #include "engine/morph/morph.hpp"
 
-#include <tbb/parallel_for.h>
-
 #include <cstdio>
 #include <fstream>
 
@@ -12,7 +10,6 @@
 #include "engine/core/timer.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
-#include "engine/morph/interpolate.hpp"
 #include "engine/morph/pose_path.hpp"
 #include "engine/morph/staging_dir.hpp"
 #include "engine/simplify/normalize.hpp"
@@ -74,29 +71,15 @@ PosePath pose_path(const MorphComputation& c) {
   return make_pose_path(c.src.pose, c.tgt.pose, a, b);
 }
 
-void write_frames(const std::filesystem::path& dir, const TriMesh& start, const std::vector<Vec3>& end,
-                  int32_t frames, const PosePath* pose, Precision precision, const Exec& exec) {
+void write_frames(const std::filesystem::path& dir, const FramePath& path, const std::vector<Tri>& F,
+                  int32_t frames, Precision precision, const Exec& exec) {
   std::filesystem::create_directories(dir);
-  const std::string faces = obj_face_lines(start.F);  // the same in every frame: formatted once
-  auto one = [&](int32_t i, std::vector<Vec3>& V) {
-    const double t = frames == 1 ? 0.0 : double(i) / double(frames - 1);
-    if (pose)
-      pose->frame(start.V, end, t, V);
-    else
-      interpolate(start.V, end, t, V);
+  const std::string faces = obj_face_lines(F);  // the same in every frame: formatted once
+  sample_frames(path, frames, exec, [&](int32_t i, const std::vector<Vec3>& V) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.obj", i);
     write_obj_frame((dir / name).string(), V, faces, precision);
-  };
-  if (exec.serial) {
-    std::vector<Vec3> V;
-    for (int32_t i = 0; i < frames; ++i) one(i, V);
-  } else {
-    mm::parallel_for(tbb::blocked_range<int32_t>(0, frames, 1), [&](const tbb::blocked_range<int32_t>& r) {
-      thread_local std::vector<Vec3> V;  // reused from frame to frame
-      for (int32_t i = r.begin(); i < r.end(); ++i) one(i, V);
-    });
-  }
+  });
 }
 
 nlohmann::json side_json(const Side& s) {
@@ -122,14 +105,6 @@ Precision parse_precision(const std::string& s) {
   if (s == "double") return Precision::Double;
   throw InputError("unknown precision '" + s + "' (single or double)");
 }
-
-Interpolation parse_interpolation(const std::string& s) {
-  if (s == "pose") return Interpolation::Pose;
-  if (s == "linear") return Interpolation::Linear;
-  throw InputError("unknown interpolation '" + s + "' (pose or linear)");
-}
-
-const char* to_string(Interpolation i) { return i == Interpolation::Pose ? "pose" : "linear"; }
 
 const char* to_string(Topology t) {
   switch (t) {
@@ -232,7 +207,8 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   // The approximation errors (a report figure) and the files are independent: the parallel path computes
   // them side by side (mm::parallel_invoke; the writing is bound by the file system).
   nlohmann::json errors = nlohmann::json::object();
-  double t_error = 0.0, t_write = 0.0;
+  double t_error = 0.0, t_write = 0.0, t_path = 0.0;
+  nlohmann::json rigid_report = nullptr;
   auto measure = [&] {
     if (opt.error_samples <= 0) return;
     Timer te;
@@ -283,10 +259,13 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     write_mesh((out.path() / "meta_target.obj").string(), TriMesh{end, start.F});
     write_mesh((out.path() / "sphere_source.obj").string(), sphere_in_file_order(src));
     write_mesh((out.path() / "sphere_target.obj").string(), sphere_in_file_order(tgt));
-    const PosePath pose = pose_path(c);
-    if (opt.frames > 0)
-      write_frames(out.path() / "frames", start, end, opt.frames,
-                   opt.interpolation == Interpolation::Pose ? &pose : nullptr, opt.frame_precision, exec);
+    if (opt.frames > 0) {
+      Timer tp;
+      const FramePath path(start.V, end, start.F, opt.interpolation, pose_path(c), exec);
+      if (path.rigid()) rigid_report = path.rigid()->report().to_json();
+      t_path = tp.seconds();
+      write_frames(out.path() / "frames", path, start.F, opt.frames, opt.frame_precision, exec);
+    }
     t_write = tw.seconds();
   };
   if (opt.error_samples > 0) stage("error");
@@ -317,6 +296,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"source_plus_target_vertices", src.in.mesh.num_vertices() + tgt.in.mesh.num_vertices()}}},
       {"metamesh", c.metamesh_report},
       {"approximation_error", errors},
+      {"rigid_interpolation", rigid_report},
       {"seconds",
        {{"read", c.t_read},
         {"sphere", c.t_sphere},
@@ -324,6 +304,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"metamesh", c.t_meta},
         {"error", t_error},
         {"write", t_write},
+        {"frame_setup", t_path},
         {"total", total.seconds()}}}};
   {
     std::ofstream f(out.path() / "report.json");

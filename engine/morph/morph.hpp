@@ -13,6 +13,7 @@
 #include "engine/check/prepare_input.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "engine/metamesh/metamesh.hpp"
+#include "engine/morph/frame_path.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/sphere/sphere_map.hpp"
 #include "engine/warp/warp.hpp"
@@ -22,11 +23,6 @@ namespace mm {
 // metamesh: the paper's pseudo-metamesh (default). source / target: the morph on that input's own mesh
 // and vertex order, its vertices mapped onto the other surface through the spherical correspondence.
 enum class Topology { Metamesh, Source, Target };
-
-// How the frames move between t = 0 and t = 1: `pose` (default) interpolates the shapes in a common
-// frame and the pose separately (engine/morph/pose_path.hpp); `linear` is eq. (7) in the inputs' own
-// coordinates.
-enum class Interpolation { Pose, Linear };
 
 struct MorphOptions {
   std::string features;       // feature-pair JSON file; empty: none (PCA frames align the spheres)
@@ -88,7 +84,5 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
 Topology parse_topology(const std::string& s);
 Precision parse_precision(const std::string& s);  // "single" or "double"
 const char* to_string(Topology t);
-Interpolation parse_interpolation(const std::string& s);
-const char* to_string(Interpolation i);
 
 }  // namespace mm

@@ -20,6 +20,15 @@ PosePath make_pose_path(const PoseTransform& src, const PoseTransform& tgt, cons
   return p;
 }
 
+PosePath::Placement PosePath::placement(double t) const {
+  // From the source's pose (M0 = R_s^T Q^T) to the target's: rotation by slerp, scale geometrically,
+  // centre linearly.
+  const Eigen::Quaterniond q0(Eigen::Matrix3d(src.R.transpose() * Q.transpose()));
+  const Eigen::Quaterniond q1(Eigen::Matrix3d(tgt.R.transpose()));
+  return {q0.slerp(t, q1).toRotationMatrix(), std::pow(src.scale, 1.0 - t) * std::pow(tgt.scale, t),
+          (1.0 - t) * src.center + t * tgt.center};
+}
+
 void PosePath::frame(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, double t,
                      std::vector<Vec3>& out) const {
   out.resize(P0.size());
@@ -31,16 +40,9 @@ void PosePath::frame(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, d
     out = P1;
     return;
   }
-  // World pose of the common frame: x -> M x / s + c, from the source's (M0 = R_s^T Q^T) to the target's.
-  const Eigen::Quaterniond q0(Eigen::Matrix3d(src.R.transpose() * Q.transpose()));
-  const Eigen::Quaterniond q1(Eigen::Matrix3d(tgt.R.transpose()));
-  const Eigen::Matrix3d M = q0.slerp(t, q1).toRotationMatrix();
-  const double s = std::pow(src.scale, 1.0 - t) * std::pow(tgt.scale, t);
-  const Vec3 c = (1.0 - t) * src.center + t * tgt.center;
-  for (size_t i = 0; i < P0.size(); ++i) {
-    const Vec3 x = (1.0 - t) * (Q * src.apply(P0[i])) + t * tgt.apply(P1[i]);
-    out[i] = M * x / s + c;
-  }
+  const Placement at = placement(t);
+  for (size_t i = 0; i < P0.size(); ++i)
+    out[i] = at.place((1.0 - t) * common_source(P0[i]) + t * common_target(P1[i]));
 }
 
 }  // namespace mm

@@ -17,6 +17,18 @@ struct PosePath {
   PoseTransform src, tgt;
   Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();  // source normalized frame -> common frame
 
+  // Where the common frame stands at time t: a common-frame point x is at M x / s + c.
+  struct Placement {
+    Eigen::Matrix3d M;
+    double s;
+    Vec3 c;
+    Vec3 place(const Vec3& x) const { return M * x / s + c; }
+  };
+  Placement placement(double t) const;
+  // A source point (source coordinates) and a target point (target coordinates) in the common frame.
+  Vec3 common_source(const Vec3& p) const { return Q * src.apply(p); }
+  Vec3 common_target(const Vec3& p) const { return tgt.apply(p); }
+
   // Positions at time t of the morph from P0 (source coordinates) to P1 (target coordinates).
   void frame(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, double t, std::vector<Vec3>& out) const;
 };

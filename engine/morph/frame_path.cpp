@@ -1,0 +1,92 @@
+#include "engine/morph/frame_path.hpp"
+
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+
+#include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
+#include "engine/morph/interpolate.hpp"
+
+namespace mm {
+
+Interpolation parse_interpolation(const std::string& s) {
+  if (s == "rigid") return Interpolation::Rigid;
+  if (s == "pose") return Interpolation::Pose;
+  if (s == "linear") return Interpolation::Linear;
+  throw InputError("unknown interpolation '" + s + "' (rigid, pose or linear)");
+}
+
+const char* to_string(Interpolation i) {
+  switch (i) {
+    case Interpolation::Rigid: return "rigid";
+    case Interpolation::Pose: return "pose";
+    case Interpolation::Linear: return "linear";
+  }
+  return "?";
+}
+
+FramePath::FramePath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F,
+                     Interpolation mode, const PosePath& pose, const Exec& exec)
+    : P0_(P0), P1_(P1), mode_(mode), pose_(pose) {
+  if (mode != Interpolation::Rigid) return;
+  std::vector<Vec3> C0(P0.size()), C1(P1.size());
+  mm::for_range(exec.serial, size_t(0), P0.size(), 4096, [&](size_t lo, size_t hi) {
+    for (size_t i = lo; i < hi; ++i) {
+      C0[i] = pose.common_source(P0[i]);
+      C1[i] = pose.common_target(P1[i]);
+    }
+  });
+  rigid_ = std::make_unique<RigidPath>(C0, C1, F, exec);
+}
+
+void FramePath::frame(double t, std::vector<Vec3>& out) const {
+  std::vector<std::vector<Vec3>> one(1);
+  one[0].swap(out);
+  frames({t}, one);
+  out.swap(one[0]);
+}
+
+void FramePath::frames(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const {
+  out.resize(t.size());
+  if (mode_ == Interpolation::Linear) {
+    for (size_t k = 0; k < t.size(); ++k) interpolate(P0_, P1_, t[k], out[k]);
+  } else if (mode_ == Interpolation::Pose) {
+    for (size_t k = 0; k < t.size(); ++k) pose_.frame(P0_, P1_, t[k], out[k]);
+  } else {
+    rigid_->frames(t, out);  // common frame; the ends are P0 and P1 in that frame
+    for (size_t k = 0; k < t.size(); ++k) {
+      if (t[k] == 0.0) {
+        out[k] = P0_;
+      } else if (t[k] == 1.0) {
+        out[k] = P1_;
+      } else {
+        const PosePath::Placement at = pose_.placement(t[k]);
+        for (Vec3& x : out[k]) x = at.place(x);
+      }
+    }
+  }
+}
+
+void sample_frames(const FramePath& path, int32_t frames, const Exec& exec,
+                   const std::function<void(int32_t, const std::vector<Vec3>&)>& sink) {
+  auto batch = [&](int32_t lo, int32_t hi, std::vector<std::vector<Vec3>>& V) {
+    std::vector<double> t;
+    for (int32_t i = lo; i < hi; ++i) t.push_back(frames == 1 ? 0.0 : double(i) / double(frames - 1));
+    path.frames(t, V);
+    for (int32_t i = lo; i < hi; ++i) sink(i, V[i - lo]);
+  };
+  if (exec.serial) {
+    std::vector<std::vector<Vec3>> V;
+    for (int32_t i = 0; i < frames; ++i) batch(i, i + 1, V);
+    return;
+  }
+  const int32_t size = std::clamp<int32_t>(frames / (2 * tbb::this_task_arena::max_concurrency()), 1, 8);
+  const int32_t batches = (frames + size - 1) / size;
+  mm::parallel_for(tbb::blocked_range<int32_t>(0, batches, 1), [&](const tbb::blocked_range<int32_t>& r) {
+    thread_local std::vector<std::vector<Vec3>> V;  // reused from batch to batch
+    for (int32_t b = r.begin(); b < r.end(); ++b) batch(b * size, std::min(frames, (b + 1) * size), V);
+  });
+}
+
+}  // namespace mm

@@ -1,0 +1,94 @@
+// As-rigid-as-possible shape interpolation of the morph mesh, after Alexa, Cohen-Or & Levin 2000,
+// "As-rigid-as-possible shape interpolation", in the Poisson form of Xu, Zhang, Wang & Shi 2005, "Poisson
+// shape interpolation". It replaces the paper's eq. (7) (its future work (a): in-between shapes that
+// shrink and pass through themselves).
+//
+// Set-up, once:
+// 1. Gradients. Per face, the 3x3 map J from its t = 0 triangle to its t = 1 triangle: the two edges and
+//    the normal scaled to n / sqrt|n| (so J stretches the normal by the square root of the area ratio).
+// 2. Split. The polar decomposition J = R S (R a rotation, S symmetric), by SVD.
+// 3. Rotation branches. R = exp(theta a) is taken as (theta + 2 pi k) a, k chosen so that each face's
+//    rotation vector is the nearest to that of the face it is reached from, on a breadth-first walk over
+//    edge-adjacent faces from the face of largest weight that enters capped faces (below) last. No face
+//    turns by 2 pi against its neighbours, so a bar twisted by 180 degrees turns one way along its length.
+// 4. The Poisson matrix. L = sum_f w_f grad(phi_i) . grad(phi_j) over the t = 0 mesh (the cotangent
+//    Laplacian with face weights w_f), plus eps times the graph Laplacian, vertex 0 pinned; factored once
+//    (engine/morph/sparse_ldlt.hpp).
+// A frame at time t: T_f(t) = exp(t theta a) ((1 - t) I + t S) per face; the positions are the
+// least-squares fit of their gradients to T_f(t), weighted by w_f: L X = sum_f w_f T_f(t) grad(phi_i),
+// plus the eps edge term aimed at the straight-line edges (1 - t) e(0) + t e(1). Both terms vanish at
+// t = 0 and t = 1 on the two ends, which the solve therefore reproduces up to rounding. The fit fixes the
+// shape up to a translation: X is moved so that its centroid (vertex weights: the vertex areas at t = 0
+// plus at t = 1) goes along the straight line between the ends' centroids, which is where eq. (7) puts it.
+//
+// Slivers. w_f is the face's t = 0 area, scaled down by c / max|cot| when its largest |cotangent| at
+// t = 0 or at t = 1 exceeds c (an angle below about 1/c radians, or a cap near 180 degrees): so no face
+// weighs more than c / 2 on any edge of the Laplacian, whatever its shape, and a face of zero area at
+// either end weighs nothing (its own gradient is meaningless). The eps = 1e-6 edge term keeps L positive
+// definite even where all faces around a vertex weigh nothing.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "engine/core/exec.hpp"
+#include "engine/core/mesh.hpp"
+#include "engine/morph/sparse_cholesky.hpp"
+
+namespace mm {
+
+struct RigidOptions {
+  double max_cot = 100.0;  // c: faces whose largest |cot| exceeds c are weighted down (see above)
+  double eps = 1e-6;       // weight of the straight-line edge term (a well-shaped face gives ~0.3 per edge)
+};
+
+struct RigidReport {
+  int64_t faces = 0;
+  int64_t capped_faces = 0;    // weight scaled down: a sliver or cap at t = 0 or t = 1
+  int64_t weightless_faces = 0;  // zero area at either end
+  int64_t unwound_faces = 0;   // faces whose rotation was taken beyond the principal branch (k != 0)
+  double max_angle = 0.0;      // largest rotation angle of a face, radians, after unwinding
+  int64_t factor_nonzeros = 0;
+  double setup_seconds = 0.0, factor_seconds = 0.0;
+
+  nlohmann::json to_json() const;
+};
+
+class RigidPath {
+ public:
+  // P0, P1: the mesh's positions at t = 0 and t = 1 (faces F). `exec` runs the per-face set-up.
+  RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F, const Exec& exec,
+            const RigidOptions& opt = {});
+
+  // out[k] = the positions at time t[k] (P0 and P1 bitwise at t = 0 and t = 1), with one pass over the
+  // factor for all of them; each frame's bits do not depend on the others asked with it. const: frames
+  // may be computed concurrently.
+  void frames(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const;
+  // The least-squares solve at t itself (no exact-end shortcut).
+  void solve(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const;
+
+  const RigidReport& report() const { return report_; }
+
+  // The lower triangle of the Poisson matrix the set-up factors (for benchmarks of the factorization).
+  static Eigen::SparseMatrix<double> poisson_matrix(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1,
+                                                    const std::vector<Tri>& F, const RigidOptions& opt = {});
+
+ private:
+  struct Face {
+    double angle;       // rotation angle (any real: unwound), about `axis`
+    Vec3 axis;          // unit axis
+    double w[3];        // halfedge weights (halfedge i runs from corner i to corner i + 1)
+    bool weightless;    // zero area at an end: only the eps edges, aimed at the straight line
+  };
+  std::vector<Vec3> P0_, P1_;
+  std::vector<Tri> F_;
+  std::vector<Face> face_;
+  std::vector<double> mass_;         // centroid weights
+  Vec3 c0_, c1_;                     // weighted centroids of P0 and P1
+  double mass_sum_ = 0.0;
+  std::unique_ptr<SparseCholesky> chol_;  // vertices 1..n-1 (vertex 0 pinned)
+  RigidReport report_;
+};
+
+}  // namespace mm

@@ -1,0 +1,149 @@
+#include "engine/morph/sparse_cholesky.hpp"
+
+#include <cholmod.h>
+
+#include <string>
+
+#include "engine/core/error.hpp"
+
+namespace mm {
+
+// CHOLMOD's supernodal factor, kept as CHOLMOD made it. Supernode s holds the columns
+// super[s] .. super[s+1] of L; its rows are Ls[pi[s] .. pi[s+1]), the first of them the columns
+// themselves; its values a dense column-major block of those rows by those columns at Lx + px[s].
+struct SparseCholesky::Factor {
+  cholmod_common common;
+  cholmod_factor* L = nullptr;
+  ~Factor() {
+    cholmod_l_free_factor(&L, &common);
+    cholmod_l_finish(&common);
+  }
+};
+
+SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& lower) : f_(std::make_unique<Factor>()) {
+  const int64_t n = lower.rows();
+  std::vector<SuiteSparse_long> p(lower.outerIndexPtr(), lower.outerIndexPtr() + n + 1),
+      i(lower.innerIndexPtr(), lower.innerIndexPtr() + lower.nonZeros());
+  cholmod_sparse A{};
+  A.nrow = A.ncol = n;
+  A.nzmax = lower.nonZeros();
+  A.p = p.data();
+  A.i = i.data();
+  A.x = const_cast<double*>(lower.valuePtr());
+  A.stype = -1;  // the lower triangle is stored
+  A.itype = CHOLMOD_LONG;
+  A.xtype = CHOLMOD_REAL;
+  A.dtype = CHOLMOD_DOUBLE;
+  A.sorted = 1;
+  A.packed = 1;
+  cholmod_common& c = f_->common;
+  cholmod_l_start(&c);
+  c.print = 0;
+  c.error_handler = nullptr;
+  c.supernodal = CHOLMOD_SUPERNODAL;
+  f_->L = cholmod_l_analyze(&A, &c);
+  if (f_->L) cholmod_l_factorize(&A, f_->L, &c);
+  const cholmod_factor* L = f_->L;
+  if (!L || c.status != CHOLMOD_OK || !L->is_super || static_cast<int64_t>(L->minor) != n)
+    throw Error("sparse Cholesky: the matrix (" + std::to_string(n) + " unknowns) is not positive definite or too"
+                " large (CHOLMOD status " + std::to_string(c.status) + ")");
+  const auto* perm = static_cast<const SuiteSparse_long*>(L->Perm);
+  pos_.resize(n);
+  for (int64_t k = 0; k < n; ++k) pos_[perm[k]] = static_cast<int32_t>(k);
+}
+
+SparseCholesky::~SparseCholesky() = default;
+SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
+SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
+
+int64_t SparseCholesky::nonzeros() const { return static_cast<int64_t>(f_->L->xsize); }
+
+namespace {
+
+// The two triangular solves for W right-hand sides (Wc = W known at compile time, or 0).
+template <int32_t Wc>
+void solve_supernodes(const cholmod_factor& L, double* __restrict Y, int32_t Wr) {
+  const int64_t W = Wc > 0 ? Wc : Wr;
+  const int64_t ns = static_cast<int64_t>(L.nsuper);
+  const auto* super = static_cast<const SuiteSparse_long*>(L.super);
+  const auto* pi = static_cast<const SuiteSparse_long*>(L.pi);
+  const auto* px = static_cast<const SuiteSparse_long*>(L.px);
+  const auto* Ls = static_cast<const SuiteSparse_long*>(L.s);
+  const auto* Lx = static_cast<const double*>(L.x);
+  std::vector<double> buf(Wc > 0 ? 0 : W);
+  double fixed[Wc > 0 ? Wc : 1];
+  double* acc = Wc > 0 ? fixed : buf.data();
+  // L y = b: per supernode, its diagonal block by forward substitution, then each row below it updated
+  // once (accumulated over the supernode's columns).
+  for (int64_t s = 0; s < ns; ++s) {
+    const int64_t j0 = super[s], nc = super[s + 1] - j0, nr = pi[s + 1] - pi[s];
+    const double* B = Lx + px[s];
+    const SuiteSparse_long* rows = Ls + pi[s];
+    double* Yd = Y + j0 * W;
+    for (int64_t jj = 0; jj < nc; ++jj) {
+      double* yj = Yd + jj * W;
+      const double d = B[jj * nr + jj];
+      for (int64_t c = 0; c < W; ++c) yj[c] /= d;
+      for (int64_t ii = jj + 1; ii < nc; ++ii) {
+        double* yi = Yd + ii * W;
+        const double l = B[jj * nr + ii];
+        for (int64_t c = 0; c < W; ++c) yi[c] -= l * yj[c];
+      }
+    }
+    for (int64_t ii = nc; ii < nr; ++ii) {
+      double* yr = Y + rows[ii] * W;
+      for (int64_t c = 0; c < W; ++c) acc[c] = yr[c];
+      for (int64_t jj = 0; jj < nc; ++jj) {
+        const double l = B[jj * nr + ii];
+        const double* yj = Yd + jj * W;
+        for (int64_t c = 0; c < W; ++c) acc[c] -= l * yj[c];
+      }
+      for (int64_t c = 0; c < W; ++c) yr[c] = acc[c];
+    }
+  }
+  // L^T x = y: per supernode in reverse, its rows below read once each, then the diagonal block by back
+  // substitution.
+  for (int64_t s = ns - 1; s >= 0; --s) {
+    const int64_t j0 = super[s], nc = super[s + 1] - j0, nr = pi[s + 1] - pi[s];
+    const double* B = Lx + px[s];
+    const SuiteSparse_long* rows = Ls + pi[s];
+    double* Yd = Y + j0 * W;
+    for (int64_t ii = nc; ii < nr; ++ii) {
+      const double* xr = Y + rows[ii] * W;
+      for (int64_t jj = 0; jj < nc; ++jj) {
+        double* yj = Yd + jj * W;
+        const double l = B[jj * nr + ii];
+        for (int64_t c = 0; c < W; ++c) yj[c] -= l * xr[c];
+      }
+    }
+    for (int64_t jj = nc - 1; jj >= 0; --jj) {
+      double* yj = Yd + jj * W;
+      for (int64_t ii = jj + 1; ii < nc; ++ii) {
+        const double l = B[jj * nr + ii];
+        const double* xi = Yd + ii * W;
+        for (int64_t c = 0; c < W; ++c) yj[c] -= l * xi[c];
+      }
+      const double d = B[jj * nr + jj];
+      for (int64_t c = 0; c < W; ++c) yj[c] /= d;
+    }
+  }
+}
+
+}  // namespace
+
+void SparseCholesky::solve_in_place(double* Y, int32_t W) const {
+  const cholmod_factor& L = *f_->L;
+  switch (W) {
+    case 3: return solve_supernodes<3>(L, Y, W);
+    case 6: return solve_supernodes<6>(L, Y, W);
+    case 9: return solve_supernodes<9>(L, Y, W);
+    case 12: return solve_supernodes<12>(L, Y, W);
+    case 15: return solve_supernodes<15>(L, Y, W);
+    case 18: return solve_supernodes<18>(L, Y, W);
+    case 21: return solve_supernodes<21>(L, Y, W);
+    case 24: return solve_supernodes<24>(L, Y, W);
+    default: return solve_supernodes<0>(L, Y, W);
+  }
+}
+
+}  // namespace mm

@@ -1,0 +1,159 @@
+// The as-rigid-as-possible interpolation (engine/morph/rigid_path.hpp): ends reproduced, a rigid motion
+// interpolated as that motion, a 180-degree twist turning one way, slivers survived, serial = parallel.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "engine/gen/shapes.hpp"
+#include "engine/gen/topology.hpp"
+#include "engine/morph/frame_path.hpp"
+#include "engine/morph/rigid_path.hpp"
+
+using namespace mm;
+
+namespace {
+
+const Exec kSerial{true, 0}, kParallel{false, 0};
+
+double max_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double d = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) d = std::max(d, (a[i] - b[i]).norm());
+  return d;
+}
+
+double volume(const std::vector<Vec3>& V, const std::vector<Tri>& F) { return signed_volume(TriMesh{V, F}); }
+
+// An ellipsoid with semi-axes (4, 0.5, 0.5): a bar along x.
+TriMesh bar() {
+  TriMesh m = make_icosphere(4);
+  for (Vec3& p : m.V) p = Vec3(4.0 * p.x(), 0.5 * p.y(), 0.5 * p.z());
+  return m;
+}
+
+// The twist about x at x: 0 at x = -4 up to turns * 180 degrees at x = 4.
+double twist_angle(double x, double turns) { return turns * std::numbers::pi * (x + 4.0) / 8.0; }
+
+Vec3 twist(const Vec3& p, double turns) {
+  const double a = twist_angle(p.x(), turns);
+  return Vec3(p.x(), std::cos(a) * p.y() - std::sin(a) * p.z(), std::sin(a) * p.y() + std::cos(a) * p.z());
+}
+
+// A smooth non-rigid change of a shape: bent, sheared and stretched.
+std::vector<Vec3> bend(const std::vector<Vec3>& V) {
+  std::vector<Vec3> out;
+  for (const Vec3& p : V) out.push_back(Vec3(p.x() + 0.3 * std::sin(2 * p.y()), 1.5 * p.y(), p.z() + 0.2 * p.x() * p.x()));
+  return out;
+}
+
+const std::vector<double> kNine = {0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0};
+
+}  // namespace
+
+TEST(RigidPath, SolveReproducesBothEndsAndFramesReturnThemBitwise) {
+  const TriMesh a = make_shape("u-capsule", 8);
+  const std::vector<Vec3> b = bend(a.V);
+  const RigidPath path(a.V, b, a.F, kParallel);
+  std::vector<std::vector<Vec3>> X;
+  path.solve({0.0, 1.0}, X);
+  const double diag = std::max(bbox_diagonal(a.V), bbox_diagonal(b));
+  EXPECT_LT(max_distance(X[0], a.V), 1e-9 * diag);
+  EXPECT_LT(max_distance(X[1], b), 1e-9 * diag);
+  path.frames({0.0, 1.0}, X);
+  EXPECT_EQ(X[0], a.V);
+  EXPECT_EQ(X[1], b);
+}
+
+TEST(RigidPath, RigidMotionIsInterpolatedAsThatRotationWithConstantVolume) {
+  TriMesh a = make_icosphere(3);
+  for (Vec3& p : a.V) p = Vec3(2.0 * p.x(), p.y(), 0.5 * p.z());
+  const Vec3 axis = Vec3(1, 2, 3).normalized(), move(3, -1, 2);
+  const double angle = 150.0 * std::numbers::pi / 180.0;
+  std::vector<Vec3> b;
+  for (const Vec3& p : a.V) b.push_back(Eigen::AngleAxisd(angle, axis) * p + move);
+  const RigidPath path(a.V, b, a.F, kParallel);
+  std::vector<std::vector<Vec3>> X;
+  path.solve(kNine, X);
+  const double v0 = volume(a.V, a.F);
+  for (size_t k = 0; k < kNine.size(); ++k) {
+    const double t = kNine[k];
+    std::vector<Vec3> expect;  // the centre of a symmetric shape moves on the straight line
+    for (const Vec3& p : a.V) expect.push_back(Eigen::AngleAxisd(t * angle, axis) * p + t * move);
+    EXPECT_LT(max_distance(X[k], expect), 1e-9 * bbox_diagonal(a.V)) << "t = " << t;
+    EXPECT_NEAR(volume(X[k], a.F) / v0, 1.0, 1e-6) << "t = " << t;
+  }
+}
+
+TEST(RigidPath, BarTwistedBy180And270DegreesTurnsOneWayWithNoFaceSpinningBy2Pi) {
+  const TriMesh a = bar();
+  for (double turns : {1.0, 1.5}) {  // beyond 180 degrees the principal rotations turn back: unwound
+    std::vector<Vec3> b;
+    for (const Vec3& p : a.V) b.push_back(twist(p, turns));
+    const RigidPath path(a.V, b, a.F, kParallel);
+    EXPECT_LE(path.report().max_angle, turns * std::numbers::pi + 0.05) << turns;
+    std::vector<std::vector<Vec3>> X;
+    path.solve({0.5}, X);
+    // Half way, every cross-section has turned by about half its final twist, the same way everywhere
+    // (a face that spun by 2 pi, or a part that went the other way round, would be off by 90 degrees).
+    for (size_t i = 0; i < a.V.size(); ++i) {
+      const Vec3 &p = a.V[i], &q = X[0][i];
+      if (std::hypot(p.y(), p.z()) < 0.2) continue;  // too near the axis to read an angle
+      const double turned = std::atan2(p.y() * q.z() - p.z() * q.y(), p.y() * q.y() + p.z() * q.z());
+      ASSERT_NEAR(turned, 0.5 * twist_angle(p.x(), turns), 0.25) << "vertex " << i << " at x = " << p.x() << ", " << turns;
+    }
+    EXPECT_NEAR(volume(X[0], a.F) / volume(a.V, a.F), 1.0, 0.02) << turns;
+  }
+}
+
+TEST(RigidPath, SerialAndParallelAndBatchedFramesAreBitwiseEqual) {
+  const TriMesh a = make_irregular(make_shape("u-capsule", 10), 7);
+  const std::vector<Vec3> b = bend(a.V);
+  const RigidPath serial(a.V, b, a.F, kSerial), parallel(a.V, b, a.F, kParallel);
+  std::vector<std::vector<Vec3>> batch;
+  parallel.frames(kNine, batch);
+  for (size_t k = 0; k < kNine.size(); ++k) {
+    std::vector<std::vector<Vec3>> one;
+    serial.frames({kNine[k]}, one);
+    EXPECT_EQ(one[0], batch[k]) << "t = " << kNine[k];
+  }
+}
+
+TEST(RigidPath, FramePathOnBothPathsGivesTheSameBits) {
+  const TriMesh a = make_shape("u-capsule", 8);
+  std::vector<Vec3> b = bend(a.V);
+  for (Vec3& p : b) p = 2.0 * p + Vec3(1, 2, 3);
+  const PosePath pose = make_pose_path(pca_pose(a.V, a.F), pca_pose(b, a.F), {}, {});
+  const FramePath serial(a.V, b, a.F, Interpolation::Rigid, pose, kSerial),
+      parallel(a.V, b, a.F, Interpolation::Rigid, pose, kParallel);
+  std::vector<std::vector<Vec3>> batch;
+  parallel.frames(kNine, batch);
+  EXPECT_EQ(batch.front(), a.V);
+  EXPECT_EQ(batch.back(), b);
+  for (size_t k = 0; k < kNine.size(); ++k) {
+    std::vector<Vec3> one;
+    serial.frame(kNine[k], one);
+    EXPECT_EQ(one, batch[k]) << "t = " << kNine[k];
+  }
+}
+
+TEST(RigidPath, ZeroAreaAndNeedleFacesDoNotMakeTheSolveFail) {
+  TriMesh a = make_icosphere(3);
+  std::vector<Vec3> b = bend(a.V);
+  // Faces of zero area at t = 0 (a vertex moved onto its neighbour), a needle at t = 0 (a vertex 1e-12
+  // from the opposite edge), and faces of zero area at t = 1.
+  const Tri f = a.F[100];
+  const Vec3 mid = 0.5 * (a.V[f[1]] + a.V[f[2]]);
+  a.V[f[0]] = mid + 1e-12 * (a.V[f[0]] - mid).normalized();
+  a.V[a.F[0][0]] = a.V[a.F[0][1]];
+  b[a.F[200][0]] = b[a.F[200][1]];
+  const RigidPath path(a.V, b, a.F, kParallel);
+  EXPECT_GE(path.report().weightless_faces, 4);
+  EXPECT_GE(path.report().capped_faces, 5);
+  std::vector<std::vector<Vec3>> X;
+  path.solve(kNine, X);
+  for (const auto& V : X)
+    for (const Vec3& p : V) ASSERT_TRUE(p.allFinite());
+  const double diag = bbox_diagonal(a.V);
+  EXPECT_LT(max_distance(X.front(), a.V), 1e-9 * diag);
+  EXPECT_LT(max_distance(X.back(), b), 1e-9 * diag);
+}
