@@ -10,6 +10,7 @@
 #include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
 #include "engine/core/parallel.hpp"
+#include "engine/core/sin_cos.hpp"
 #include "engine/core/timer.hpp"
 
 namespace mm {
@@ -123,15 +124,21 @@ int64_t unwind_rotations(const Halfedges& he, const std::vector<char>& capped, c
   return moved;
 }
 
-// The rotation about the unit axis a by the given angle (Rodrigues).
-Mat3 rotation(const Vec3& a, double angle) {
+// The rotation about the unit axis a by the given angle (Rodrigues), row-major into R[0..9).
+void rotation(const Vec3& a, double angle, double* R) {
   double s, c;
-  ::sincos(angle, &s, &c);
-  const double C = 1.0 - c;
+  sin_cos(angle, s, c);
+  const double C = 1.0 - c, x = a.x(), y = a.y(), z = a.z();
+  R[0] = c + C * x * x, R[1] = C * x * y - s * z, R[2] = C * x * z + s * y;
+  R[3] = C * y * x + s * z, R[4] = c + C * y * y, R[5] = C * y * z - s * x;
+  R[6] = C * z * x - s * y, R[7] = C * z * y + s * x, R[8] = c + C * z * z;
+}
+
+Mat3 rotation(const Vec3& a, double angle) {
+  double r[9];
+  rotation(a, angle, r);
   Mat3 R;
-  R << c + C * a.x() * a.x(), C * a.x() * a.y() - s * a.z(), C * a.x() * a.z() + s * a.y(),
-      C * a.y() * a.x() + s * a.z(), c + C * a.y() * a.y(), C * a.y() * a.z() - s * a.x(),
-      C * a.z() * a.x() - s * a.y(), C * a.z() * a.y() + s * a.x(), c + C * a.z() * a.z();
+  R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
   return R;
 }
 
@@ -301,7 +308,7 @@ void RigidPath::solve(const std::vector<double>& t, std::vector<std::vector<Vec3
   thread_local std::vector<double> Y;  // reused from call to call
   Y.assign(static_cast<size_t>(n - 1) * W, 0.0);
   auto row = [&](int32_t v) { return Y.data() + static_cast<int64_t>(chol_->position(v - 1)) * W; };
-  std::vector<Mat3> R(K);
+  std::vector<double> R(9 * static_cast<size_t>(K));  // the faces' rotations at the K times, row-major
   // Right-hand sides, in the edge form of the fit: for each halfedge a -> b of a face, w_h T_f(t) e_h at b
   // and minus it at a. T_f(t) e = R(t) ((1 - t) e + t S e), and S e = R^T e(1) for the face's own edges
   // (R S maps them onto their t = 1 edges): no stretch is stored, nor amplified where a face is thin. T_f
@@ -318,17 +325,20 @@ void RigidPath::solve(const std::vector<double>& t, std::vector<std::vector<Vec3
       we[i] = fc.w[i] * (P0_[b] - P0_[a]);
       wv[i] = fc.w[i] * (fc.weightless ? e1 : Vec3(Rt * e1));
     }
-    for (int32_t k = 0; k < K; ++k) R[k] = rotation(fc.axis, fc.weightless ? 0.0 : t[k] * fc.angle);
+    for (int32_t k = 0; k < K; ++k) rotation(fc.axis, fc.weightless ? 0.0 : t[k] * fc.angle, &R[9 * k]);
     for (int i = 0; i < 3; ++i) {
       if (tri[i] == 0) continue;
       const int h = (i + 2) % 3;  // the halfedge into corner i; halfedge i leaves it
-      const Vec3 E = we[h] - we[i], V = wv[h] - wv[i];
+      const double E[3] = {we[h].x() - we[i].x(), we[h].y() - we[i].y(), we[h].z() - we[i].z()};
+      const double V[3] = {wv[h].x() - wv[i].x(), wv[h].y() - wv[i].y(), wv[h].z() - wv[i].z()};
       double* y = row(tri[i]);
       for (int32_t k = 0; k < K; ++k) {
-        const Vec3 r = R[k] * ((1.0 - t[k]) * E + t[k] * V);
-        y[3 * k] += r.x();
-        y[3 * k + 1] += r.y();
-        y[3 * k + 2] += r.z();
+        const double a = 1.0 - t[k], b = t[k];
+        const double u0 = a * E[0] + b * V[0], u1 = a * E[1] + b * V[1], u2 = a * E[2] + b * V[2];
+        const double* r = &R[9 * k];
+        y[3 * k] += r[0] * u0 + r[1] * u1 + r[2] * u2;
+        y[3 * k + 1] += r[3] * u0 + r[4] * u1 + r[5] * u2;
+        y[3 * k + 2] += r[6] * u0 + r[7] * u1 + r[8] * u2;
       }
     }
   }

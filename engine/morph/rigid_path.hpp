@@ -13,7 +13,7 @@
 //    turns by 2 pi against its neighbours, so a bar twisted by 180 degrees turns one way along its length.
 // 4. The Poisson matrix. L = sum_f w_f grad(phi_i) . grad(phi_j) over the t = 0 mesh (the cotangent
 //    Laplacian with face weights w_f), plus eps times the graph Laplacian, vertex 0 pinned; factored once
-//    (engine/morph/sparse_ldlt.hpp).
+//    (engine/morph/sparse_cholesky.hpp).
 // A frame at time t: T_f(t) = exp(t theta a) ((1 - t) I + t S) per face; the positions are the
 // least-squares fit of their gradients to T_f(t), weighted by w_f: L X = sum_f w_f T_f(t) grad(phi_i),
 // plus the eps edge term aimed at the straight-line edges (1 - t) e(0) + t e(1). Both terms vanish at

@@ -41,6 +41,10 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& lower) : f_(st
   c.print = 0;
   c.error_handler = nullptr;
   c.supernodal = CHOLMOD_SUPERNODAL;
+  // AMD only: CHOLMOD's default tries METIS too when AMD fills much, which on a 1M-vertex mesh costs 5x
+  // AMD's time for 30% less fill (README, dependencies).
+  c.nmethods = 1;
+  c.method[0].ordering = CHOLMOD_AMD;
   f_->L = cholmod_l_analyze(&A, &c);
   if (f_->L) cholmod_l_factorize(&A, f_->L, &c);
   const cholmod_factor* L = f_->L;
@@ -60,9 +64,11 @@ int64_t SparseCholesky::nonzeros() const { return static_cast<int64_t>(f_->L->xs
 
 namespace {
 
-// The two triangular solves for W right-hand sides (Wc = W known at compile time, or 0).
+// The two triangular solves for W right-hand sides (Wc = W known at compile time, or 0). Inlined into
+// solve_any, which is compiled twice: for AVX2 and for the baseline x86-64. Neither contracts a multiply
+// and an add into one FMA, so both give the same bits.
 template <int32_t Wc>
-void solve_supernodes(const cholmod_factor& L, double* __restrict Y, int32_t Wr) {
+[[gnu::always_inline]] inline void solve_supernodes(const cholmod_factor& L, double* __restrict Y, int32_t Wr) {
   const int64_t W = Wc > 0 ? Wc : Wr;
   const int64_t ns = static_cast<int64_t>(L.nsuper);
   const auto* super = static_cast<const SuiteSparse_long*>(L.super);
@@ -129,10 +135,7 @@ void solve_supernodes(const cholmod_factor& L, double* __restrict Y, int32_t Wr)
   }
 }
 
-}  // namespace
-
-void SparseCholesky::solve_in_place(double* Y, int32_t W) const {
-  const cholmod_factor& L = *f_->L;
+[[gnu::target_clones("avx2", "default")]] void solve_any(const cholmod_factor& L, double* Y, int32_t W) {
   switch (W) {
     case 3: return solve_supernodes<3>(L, Y, W);
     case 6: return solve_supernodes<6>(L, Y, W);
@@ -145,5 +148,9 @@ void SparseCholesky::solve_in_place(double* Y, int32_t W) const {
     default: return solve_supernodes<0>(L, Y, W);
   }
 }
+
+}  // namespace
+
+void SparseCholesky::solve_in_place(double* Y, int32_t W) const { solve_any(*f_->L, Y, W); }
 
 }  // namespace mm
