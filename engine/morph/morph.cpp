@@ -10,6 +10,7 @@
 #include "engine/core/timer.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
+#include "engine/morph/defects_report.hpp"
 #include "engine/morph/pose_path.hpp"
 #include "engine/morph/staging_dir.hpp"
 #include "engine/simplify/normalize.hpp"
@@ -106,6 +107,15 @@ Precision parse_precision(const std::string& s) {
   throw InputError("unknown precision '" + s + "' (single or double)");
 }
 
+double stage_start_fraction(const std::string& stage) {
+  // cow -> horse with 30 frames: read 0.05, sphere 0.66, warp 0.22, metamesh 0.25, error and write 0.6 s.
+  static const std::pair<const char*, double> starts[] = {
+      {"read", 0.0}, {"sphere", 0.03}, {"warp", 0.4}, {"metamesh", 0.52}, {"error", 0.66}, {"write", 0.66}};
+  for (const auto& [name, f] : starts)
+    if (stage == name) return f;
+  return 0.0;
+}
+
 const char* to_string(Topology t) {
   switch (t) {
     case Topology::Metamesh: return "metamesh";
@@ -149,6 +159,7 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   both([&](Side& s) { parameterize(s, sphere_opt); });
   c.t_sphere = t.seconds();
 
+  if (opt.keep_unwarped) both([](Side& s) { s.unwarped = s.sphere.S; });
   stage("warp");
   t.reset();
   c.warp = warp_embeddings(src.sphere.S, src.in.mesh.F, tgt.sphere.S, tgt.in.mesh.F, c.pairs, warp_opt);
@@ -192,14 +203,18 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
 }
 
 nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
-                           const std::filesystem::path& out_dir, const ProgressFn& progress) {
+                           const std::filesystem::path& out_dir, const ProgressFn& progress,
+                           const ComputedFn& computed) {
   auto stage = [&](const char* name) {
     if (progress) progress(name);
   };
   Timer total, t;
   const Exec& exec = opt.exec;
   if (opt.frames < 0) throw InputError("--frames must be >= 0");
+  if (opt.glb.enabled && ((opt.glb.keys != 0 && opt.glb.keys < 2) || !(opt.glb.duration > 0)))
+    throw InputError("--glb-keys must be 0 (auto) or >= 2, and --duration > 0");
   MorphComputation c = compute_morph(source, target, opt, progress);
+  if (computed) computed(c);
   const Side &src = c.src, &tgt = c.tgt;
   const TriMesh& start = c.start;
   const std::vector<Vec3>& end = c.end;
@@ -207,8 +222,13 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   // The approximation errors (a report figure) and the files are independent: the parallel path computes
   // them side by side (mm::parallel_invoke; the writing is bound by the file system).
   nlohmann::json errors = nlohmann::json::object();
-  double t_error = 0.0, t_write = 0.0, t_path = 0.0;
-  nlohmann::json rigid_report = nullptr;
+  // The frames' path, set up once (the rigid path's factorization) for the frames, the glb and the defects.
+  Timer tp;
+  const FramePath path(start.V, end, start.F, opt.interpolation, pose_path(c), exec);
+  const double t_path = tp.seconds();
+  const nlohmann::json rigid_report = path.rigid() ? path.rigid()->report().to_json() : nlohmann::json(nullptr);
+  double t_error = 0.0, t_write = 0.0;
+  nlohmann::json glb;  // null when --no-glb
   auto measure = [&] {
     if (opt.error_samples <= 0) return;
     Timer te;
@@ -259,18 +279,26 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     write_mesh((out.path() / "meta_target.obj").string(), TriMesh{end, start.F});
     write_mesh((out.path() / "sphere_source.obj").string(), sphere_in_file_order(src));
     write_mesh((out.path() / "sphere_target.obj").string(), sphere_in_file_order(tgt));
-    if (opt.frames > 0) {
-      Timer tp;
-      const FramePath path(start.V, end, start.F, opt.interpolation, pose_path(c), exec);
-      if (path.rigid()) rigid_report = path.rigid()->report().to_json();
-      t_path = tp.seconds();
-      write_frames(out.path() / "frames", path, start.F, opt.frames, opt.frame_precision, exec);
+    if (opt.frames > 0) write_frames(out.path() / "frames", path, start.F, opt.frames, opt.frame_precision, exec);
+    if (opt.glb.enabled) {
+      const PositionsAt at = [&](double t, std::vector<Vec3>& V) { path.frame(t, V); };
+      glb = write_glb((out.path() / "morph.glb").string(), start.F, at,
+                      opt.interpolation == Interpolation::Linear, opt.glb, exec).to_json();
     }
     t_write = tw.seconds();
   };
+  // The surface defects of the inputs and of the morph mesh at five times, positions as in the frames.
+  nlohmann::json defects;
+  double t_defects = 0.0;
+  auto measure_defects = [&] {
+    Timer td;
+    defects = morph_defects_json(src.in.mesh, tgt.in.mesh, start.F,
+                                 [&](double t, std::vector<Vec3>& V) { path.frame(t, V); }, exec);
+    t_defects = td.seconds();
+  };
   if (opt.error_samples > 0) stage("error");
   stage("write");
-  mm::parallel_invoke(exec.serial, measure, write);
+  mm::parallel_invoke(exec.serial, [&] { measure(); measure_defects(); }, write);
 
   nlohmann::json report = {
       {"source", side_json(src)},
@@ -281,6 +309,9 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"topology", to_string(opt.topology)},
         {"interpolation", to_string(opt.interpolation)},
         {"frame_precision", opt.frame_precision == Precision::Single ? "single" : "double"},
+        {"glb", {{"enabled", opt.glb.enabled}, {"keys", opt.glb.keys}, {"key_error", opt.glb.key_error},
+                 {"duration", opt.glb.duration},
+                 {"compression", to_string(opt.glb.compression)}}},
         {"serial", exec.serial},
         {"threads", exec.threads}}},
       {"features", {{"pairs", c.pairs.size()}, {"warnings", c.feature_warnings}, {"max_residual", c.residual}}},
@@ -297,12 +328,15 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
       {"metamesh", c.metamesh_report},
       {"approximation_error", errors},
       {"rigid_interpolation", rigid_report},
+      {"surface_defects", defects},
+      {"glb", glb},
       {"seconds",
        {{"read", c.t_read},
         {"sphere", c.t_sphere},
         {"warp", c.t_warp},
         {"metamesh", c.t_meta},
         {"error", t_error},
+        {"defects", t_defects},
         {"write", t_write},
         {"frame_setup", t_path},
         {"total", total.seconds()}}}};
