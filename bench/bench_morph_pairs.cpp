@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "bench/shared_pairs.hpp"
 #include "engine/morph/morph.hpp"
 
 using namespace mm;
@@ -15,25 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The pair file, reversed when asked (source and target swapped), written beside the benchmark's output.
-std::string pair_features(const std::string& pair, bool reverse, std::string& source, std::string& target) {
-  const fs::path dir = MM_SHARED_MODELS;
-  const fs::path file = dir / "pairs" / (pair + ".json");
-  if (!fs::exists(file)) return "";
-  nlohmann::json j = nlohmann::json::parse(std::ifstream(file));
-  source = (dir / j["source"].get<std::string>()).string();
-  target = (dir / j["target"].get<std::string>()).string();
-  if (!reverse) return file.string();
-  std::swap(source, target);
-  for (auto& p : j["pairs"]) std::swap(p["source"], p["target"]);
-  const fs::path out = fs::temp_directory_path() / ("mm-bench-" + pair + "-reverse.json");
-  std::ofstream(out) << j.dump();
-  return out.string();
-}
-
 void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bool serial) {
   std::string source, target;
-  const std::string features = pair_features(pair, reverse, source, target);
+  const std::string features = mm::bench::pair_features(pair, reverse, source, target);
   if (features.empty()) {
     state.SkipWithError("no shared models");
     return;

@@ -1,13 +1,18 @@
 // The as-rigid-as-possible interpolation (engine/morph/rigid_path.hpp): ends reproduced, a rigid motion
-// interpolated as that motion, a 180-degree twist turning one way, slivers survived, serial = parallel.
+// interpolated as that motion, a 180-degree twist turning one way, a bent bar keeping its volume where eq.
+// (7) loses it, slivers survived, serial = parallel, the same bits for any thread count.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <numbers>
 
+#include "engine/check/surface_defects.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/gen/topology.hpp"
 #include "engine/morph/frame_path.hpp"
+#include "engine/morph/interpolate.hpp"
+#include "engine/morph/rigidity.hpp"
 #include "engine/morph/rigid_path.hpp"
 
 using namespace mm;
@@ -37,6 +42,17 @@ double twist_angle(double x, double turns) { return turns * std::numbers::pi * (
 Vec3 twist(const Vec3& p, double turns) {
   const double a = twist_angle(p.x(), turns);
   return Vec3(p.x(), std::cos(a) * p.y() - std::sin(a) * p.z(), std::sin(a) * p.y() + std::cos(a) * p.z());
+}
+
+// The bar bent about z by `angle` along its length into an arc of a circle (its axis keeps its length).
+std::vector<Vec3> bent_bar(const std::vector<Vec3>& V, double angle) {
+  const double R = 8.0 / angle;
+  std::vector<Vec3> out;
+  for (const Vec3& p : V) {
+    const double a = angle * p.x() / 8.0;
+    out.push_back(Vec3((R - p.y()) * std::sin(a), R - (R - p.y()) * std::cos(a), p.z()));
+  }
+  return out;
 }
 
 // A smooth non-rigid change of a shape: bent, sheared and stretched.
@@ -156,4 +172,42 @@ TEST(RigidPath, ZeroAreaAndNeedleFacesDoNotMakeTheSolveFail) {
   const double diag = bbox_diagonal(a.V);
   EXPECT_LT(max_distance(X.front(), a.V), 1e-9 * diag);
   EXPECT_LT(max_distance(X.back(), b), 1e-9 * diag);
+}
+
+TEST(RigidPath, BarBentBy270DegreesKeepsItsVolumeAndRigidityWhereLinearLosesThem) {
+  const TriMesh a = bar();
+  const std::vector<Vec3> b = bent_bar(a.V, 1.5 * std::numbers::pi);
+  const RigidPath path(a.V, b, a.F, kParallel);
+  std::vector<std::vector<Vec3>> X;
+  path.frames(kNine, X);
+  const double ends = std::min(volume(a.V, a.F), volume(b, a.F));
+  for (size_t k = 1; k + 1 < kNine.size(); ++k) {
+    std::vector<Vec3> L;
+    interpolate(a.V, b, kNine[k], L);
+    const double rigid = volume(X[k], a.F) / ends, linear = volume(L, a.F) / ends;
+    EXPECT_GT(rigid, 0.97) << "t = " << kNine[k];
+    EXPECT_LT(std::abs(rigid - 1.0), std::abs(linear - 1.0)) << "t = " << kNine[k];
+    EXPECT_LT(rigidity_error(a.V, X[k], a.F, kParallel).mean, rigidity_error(a.V, L, a.F, kParallel).mean)
+        << "t = " << kNine[k];
+    EXPECT_EQ(count_self_intersections(X[k], a.F, kParallel), 0) << "t = " << kNine[k];
+    EXPECT_EQ(count_folded_edges(X[k], a.F, kParallel), 0) << "t = " << kNine[k];
+  }
+}
+
+TEST(RigidPath, FramesAreTheSameBitsOnOneTwoAndAllThreads) {
+  const TriMesh a = make_irregular(make_shape("u-capsule", 10), 3);
+  const std::vector<Vec3> b = bend(a.V);
+  const PosePath pose = make_pose_path(pca_pose(a.V, a.F), pca_pose(b, a.F), {}, {});
+  auto run = [&](int threads) {
+    std::unique_ptr<tbb::global_control> limit;
+    if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+    const FramePath path(a.V, b, a.F, Interpolation::Rigid, pose, kParallel);
+    std::vector<std::vector<Vec3>> out(kNine.size());
+    sample_frames(path, static_cast<int32_t>(kNine.size()), kParallel,
+                  [&](int32_t i, const std::vector<Vec3>& V) { out[i] = V; });
+    return out;
+  };
+  const auto one = run(1), two = run(2), all = run(0);
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(one, all);
 }

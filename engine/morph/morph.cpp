@@ -62,15 +62,6 @@ TriMesh sphere_in_file_order(const Side& s) {
   return out;
 }
 
-// The pose path of the morph: the PCA poses of both inputs, the feature points in input coordinates.
-PosePath pose_path(const MorphComputation& c) {
-  std::vector<Vec3> a, b;
-  for (const FeaturePair& p : c.pairs) {
-    a.push_back(c.src.in.mesh.V[p.source]);
-    b.push_back(c.tgt.in.mesh.V[p.target]);
-  }
-  return make_pose_path(c.src.pose, c.tgt.pose, a, b);
-}
 
 void write_frames(const std::filesystem::path& dir, const FramePath& path, const std::vector<Tri>& F,
                   int32_t frames, Precision precision, const Exec& exec) {
@@ -93,6 +84,16 @@ nlohmann::json side_json(const Side& s) {
 }
 
 }  // namespace
+
+// The pose path of the morph: the PCA poses of both inputs, the feature points in input coordinates.
+PosePath pose_path(const MorphComputation& c) {
+  std::vector<Vec3> a, b;
+  for (const FeaturePair& p : c.pairs) {
+    a.push_back(c.src.in.mesh.V[p.source]);
+    b.push_back(c.tgt.in.mesh.V[p.target]);
+  }
+  return make_pose_path(c.src.pose, c.tgt.pose, a, b);
+}
 
 Topology parse_topology(const std::string& s) {
   if (s == "metamesh") return Topology::Metamesh;

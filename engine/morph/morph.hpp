@@ -83,6 +83,10 @@ struct MorphComputation {
 MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
                                const ProgressFn& progress = {});
 
+// The pose path of the morph (engine/morph/pose_path.hpp): the PCA poses of both inputs, the feature
+// points in input coordinates.
+PosePath pose_path(const MorphComputation& c);
+
 // Morphs SOURCE into TARGET and writes out_dir (see README: meta_source.obj, meta_target.obj,
 // sphere_source.obj, sphere_target.obj, frames/frame_NNNN.obj, report.json). Returns the report.
 // Throws mm::ReadError / mm::InputError for bad inputs and mm::Error when a stage cannot finish; nothing
