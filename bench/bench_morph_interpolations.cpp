@@ -1,13 +1,15 @@
 // The in-between shapes of the three interpolations (engine/morph/frame_path.hpp) on one morph mesh:
-// the six shared directed pairs with their features, spot -> cow without features, and generated pairs
-// without features. 9 frames; over the 7 middle ones: self-intersecting face pairs and folded edges
-// summed (engine/check/surface_defects.hpp), the smallest enclosed volume in the common frame (the pose
-// path's scale taken out) over the smaller end's, and the largest per-frame mean and max of the rigidity
-// error ||J - R|| (engine/morph/rigidity.hpp). The ends' own counts beside them. Also the wall time of
-// the path's set-up and the 9 frames (parallel path). The morph itself is computed once per pair, outside
-// the timing. The shared pairs skip without the shared models; --quick runs the smallest generated pair.
+// the six shared directed pairs with their features, spot -> cow without features, and a generated pair
+// without features (hand -> octopus). 9 frames; over the 7 middle ones: self-intersecting face pairs and
+// folded edges summed (engine/check/surface_defects.hpp; si_middle_new: the pairs among them that
+// intersect at neither end, which the interpolation made), the smallest enclosed volume in the common
+// frame (the pose path's scale taken out) over the smaller end's, and the largest per-frame mean and max
+// of the rigidity error ||J - R|| (engine/morph/rigidity.hpp). The ends' own counts beside them. Also the
+// wall time of the path's set-up and the 9 frames (parallel path). The morph itself is computed once per
+// pair, outside the timing. The shared pairs skip without the shared models; --quick runs spot -> cow only.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <mutex>
@@ -46,7 +48,7 @@ double common_volume(const std::vector<Vec3>& V, const std::vector<Tri>& F, cons
 void BM_MiddleFrames(benchmark::State& state, const std::string& key, const Input& in, Interpolation mode) {
   const bool quick = std::getenv("MM_BENCH_QUICK") && std::string(std::getenv("MM_BENCH_QUICK")) == "1";
   if (in.source.empty()) return state.SkipWithError("no shared models");
-  if (quick && key.rfind("gen_spiral", 0) != 0) return state.SkipWithError("skipped in --quick");
+  if (quick && key != "spot_cow") return state.SkipWithError("skipped in --quick");
   const MorphComputation& c = morph_of(key, in);
   const PosePath pose = pose_path(c);
   const Exec exec;
@@ -62,10 +64,18 @@ void BM_MiddleFrames(benchmark::State& state, const std::string& key, const Inpu
   }
   const std::vector<Tri>& F = c.start.F;
   const double v0 = common_volume(X[0], F, pose, 0.0), v1 = common_volume(X[8], F, pose, 1.0);
-  int64_t si = 0, folds = 0;
+  // The pairs that intersect at an end (the morph mesh's own defects, the same whatever the interpolation).
+  std::vector<std::pair<int32_t, int32_t>> ends, pairs;
+  const int64_t si_ends = count_self_intersections(X[0], F, exec, &pairs);
+  ends = pairs;
+  const int64_t si_ends1 = count_self_intersections(X[8], F, exec, &pairs);
+  ends.insert(ends.end(), pairs.begin(), pairs.end());
+  std::sort(ends.begin(), ends.end());
+  int64_t si = 0, si_new = 0, folds = 0;
   double vmin = 1e300, mean = 0.0, max = 0.0;
   for (int k = 1; k < 8; ++k) {
-    si += count_self_intersections(X[k], F, exec);
+    si += count_self_intersections(X[k], F, exec, &pairs);
+    for (const auto& p : pairs) si_new += !std::binary_search(ends.begin(), ends.end(), p);
     folds += count_folded_edges(X[k], F, exec);
     vmin = std::min(vmin, common_volume(X[k], F, pose, t[k]));
     const RigidityError r = rigidity_error(X[0], X[k], F, exec);
@@ -73,11 +83,11 @@ void BM_MiddleFrames(benchmark::State& state, const std::string& key, const Inpu
     max = std::max(max, r.max);
   }
   state.counters["vertices"] = static_cast<double>(c.start.V.size());
-  state.counters["si_ends"] = static_cast<double>(count_self_intersections(X[0], F, exec) +
-                                                  count_self_intersections(X[8], F, exec));
+  state.counters["si_ends"] = static_cast<double>(si_ends + si_ends1);
   state.counters["folds_ends"] = static_cast<double>(count_folded_edges(X[0], F, exec) +
                                                      count_folded_edges(X[8], F, exec));
   state.counters["si_middle"] = static_cast<double>(si);
+  state.counters["si_middle_new"] = static_cast<double>(si_new);
   state.counters["folds_middle"] = static_cast<double>(folds);
   state.counters["volume_min_ratio"] = vmin / std::min(v0, v1);
   state.counters["rigidity_mean"] = mean;
@@ -102,7 +112,6 @@ void register_all() {
       {"spot_cow", shared("spot-cow", false, true)},
       {"cow_spot", shared("spot-cow", true, true)},
       {"spot_cow_nofeatures", shared("spot-cow", false, false)},
-      {"gen_spiral_ucapsule", {"gen:spiral", "gen:u-capsule", ""}},
       {"gen_hand_octopus", {"gen:hand", "gen:octopus", ""}},
   };
   for (const auto& [key, in] : pairs)

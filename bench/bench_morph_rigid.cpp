@@ -2,12 +2,13 @@
 // interpolation, set-up included, serial reference path vs parallel (a parallel run whose frames differ
 // from the serial ones in any bit is reported as a mismatch); the same for ~1M vertices with the peak
 // memory; and the factorization of the rigid path's Poisson matrix by CHOLMOD (the one used) against
-// Eigen's SimplicialLDLT, the measurement behind that choice. The mesh: an irregular U capsule whose
-// arms are bent, sheared and stretched.
+// Eigen's SimplicialLDLT, and the solve of a batch of frames by each: the measurement behind that choice.
+// The mesh: an irregular U capsule whose arms are bent, sheared and stretched.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
 #include <Eigen/SparseCholesky>
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <mutex>
@@ -114,6 +115,35 @@ void BM_FactorPoisson(benchmark::State& state) {
   state.counters["factor_nonzeros"] = static_cast<double>(nonzeros);
 }
 BENCHMARK(BM_FactorPoisson)->Arg(0)->Arg(1)->ArgNames({"eigen"})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The solve of 8 frames' right-hand sides (24 columns, one parallel batch) with the factors above: ours on
+// CHOLMOD's supernodes, all columns in one pass, against SimplicialLDLT's solve of the same matrix.
+// arg: 0 CHOLMOD + ours, 1 Eigen.
+void BM_SolvePoisson(benchmark::State& state) {
+  const Pair& p = pair(135);
+  const Eigen::SparseMatrix<double> A = RigidPath::poisson_matrix(p.start.V, p.end, p.start.F);
+  const int32_t n = static_cast<int32_t>(A.rows()), W = 24;
+  Eigen::MatrixXd B(n, W);
+  for (int32_t i = 0; i < n; ++i)
+    for (int32_t c = 0; c < W; ++c) B(i, c) = std::sin(0.1 * i + c);
+  if (state.range(0) == 0) {
+    const SparseCholesky f(A);
+    std::vector<double> Y(static_cast<size_t>(n) * W);
+    for (auto _ : state) {
+      for (int32_t i = 0; i < n; ++i)
+        for (int32_t c = 0; c < W; ++c) Y[static_cast<size_t>(f.position(i)) * W + c] = B(i, c);
+      f.solve_in_place(Y.data(), W);
+      benchmark::DoNotOptimize(Y.data());
+    }
+  } else {
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> f(A);
+    for (auto _ : state) {
+      Eigen::MatrixXd X = f.solve(B);
+      benchmark::DoNotOptimize(X.data());
+    }
+  }
+}
+BENCHMARK(BM_SolvePoisson)->Arg(0)->Arg(1)->ArgNames({"eigen"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

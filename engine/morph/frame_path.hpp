@@ -13,9 +13,9 @@
 
 namespace mm {
 
-// rigid (default): as-rigid-as-possible interpolation of the shapes in the common frame
+// rigid: as-rigid-as-possible interpolation of the shapes in the common frame
 // (engine/morph/rigid_path.hpp) while the frame moves along the pose path; pose: eq. (7) in the common
-// frame, with the same pose path (engine/morph/pose_path.hpp); linear: eq. (7) in the inputs' own
+// frame, with the same pose path (engine/morph/pose_path.hpp; the default); linear: eq. (7) in the inputs' own
 // coordinates.
 enum class Interpolation { Rigid, Pose, Linear };
 

@@ -21,7 +21,7 @@
 // shape up to a translation: X is moved so that its centroid (vertex weights: the vertex areas at t = 0
 // plus at t = 1) goes along the straight line between the ends' centroids, which is where eq. (7) puts it.
 //
-// Slivers. w_f is the face's t = 0 area, scaled down by c / max|cot| when its largest |cotangent| at
+// Slivers. w_f is the face's t = 0 area, scaled down by (c / max|cot|)^2 when its largest |cotangent| at
 // t = 0 or at t = 1 exceeds c (an angle below about 1/c radians, or a cap near 180 degrees): so no face
 // weighs more than c / 2 on any edge of the Laplacian, whatever its shape, and a face of zero area at
 // either end weighs nothing (its own gradient is meaningless). The eps = 1e-6 edge term keeps L positive

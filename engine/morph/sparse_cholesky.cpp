@@ -41,8 +41,8 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& lower) : f_(st
   c.print = 0;
   c.error_handler = nullptr;
   c.supernodal = CHOLMOD_SUPERNODAL;
-  // AMD only: CHOLMOD's default tries METIS too when AMD fills much, which on a 1M-vertex mesh costs 5x
-  // AMD's time for 30% less fill (README, dependencies).
+  // AMD only: CHOLMOD's default tries METIS too when AMD fills much, which on a 1M-vertex mesh cost 5x
+  // AMD's time for 30% less fill.
   c.nmethods = 1;
   c.method[0].ordering = CHOLMOD_AMD;
   f_->L = cholmod_l_analyze(&A, &c);

@@ -1,6 +1,6 @@
 // A sparse symmetric positive definite system A x = b, factored once as P A P^T = L L^T and then solved
 // for many right-hand sides at once. The factorization is CHOLMOD's supernodal one (SuiteSparse;
-// fill-reducing ordering by AMD or METIS, whichever fills less; dense blocks through BLAS). The solve is
+// fill-reducing ordering by AMD; dense blocks through BLAS, the serial OpenBLAS). The solve is
 // ours, on CHOLMOD's supernodes: W right-hand sides stored row by row (Y[k * W + c]), so that K frames of
 // 3 coordinates read the factor once instead of 3K times, and the rows a supernode updates are read and
 // written once per supernode instead of once per column. It is const: any number of threads may solve at
