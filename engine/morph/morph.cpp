@@ -5,12 +5,15 @@
 
 #include "engine/check/hausdorff.hpp"
 #include "engine/check/prepare_input.hpp"
+#include "engine/check/surface_defects.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
 #include "engine/core/timer.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
 #include "engine/morph/defects_report.hpp"
+#include "engine/metamesh/overlay.hpp"
+#include "engine/morph/metamesh_json.hpp"
 #include "engine/morph/pose_path.hpp"
 #include "engine/morph/staging_dir.hpp"
 #include "engine/simplify/normalize.hpp"
@@ -83,6 +86,34 @@ nlohmann::json side_json(const Side& s) {
           {"sphere", s.sphere.report.to_json()}};
 }
 
+// The two-ended simplification of the overlay (engine/metamesh/simplify_two_ended.hpp). Its exact
+// intersection check runs per collapse only at an end whose input intersects itself; a clean end is
+// checked afterwards, whole (engine/check/surface_defects.hpp), and if the morph mesh intersects itself
+// there, the simplification runs again from the overlay with that end checked per collapse too. Either way
+// a clean input gives a morph mesh without self-intersections at its end, decided exactly.
+nlohmann::json simplify_overlay(Overlay& o, const TriMesh& source, const TriMesh& target,
+                                const std::vector<FeaturePair>& pairs, TwoEndedOptions two, const Exec& exec) {
+  for (const FeaturePair& p : pairs) two.pinned.push_back(p.source);  // overlay vertex = source vertex
+  const TriMesh* input[2] = {&source, &target};
+  for (int e = 0; e < 2; ++e) two.check_intersections[e] = count_self_intersections(input[e]->V, input[e]->F, exec) > 0;
+  const Overlay whole = two.check_intersections[0] && two.check_intersections[1] ? Overlay{} : o;
+  int runs = 0;
+  for (;;) {
+    ++runs;
+    nlohmann::json r = simplify_two_ended(o, two, exec);
+    bool again = false;
+    for (int e = 0; e < 2; ++e)
+      if (!two.check_intersections[e] && count_self_intersections(e ? o.target_pos : o.source_pos, o.F, exec) > 0)
+        two.check_intersections[e] = again = true;
+    if (!again) {
+      r["runs"] = runs;
+      r["checked_per_collapse"] = {{"source", two.check_intersections[0]}, {"target", two.check_intersections[1]}};
+      return r;
+    }
+    o = whole;
+  }
+}
+
 }  // namespace
 
 // The pose path of the morph: the PCA poses of both inputs, the feature points in input coordinates.
@@ -97,9 +128,11 @@ PosePath pose_path(const MorphComputation& c) {
 
 Topology parse_topology(const std::string& s) {
   if (s == "metamesh") return Topology::Metamesh;
+  if (s == "overlay") return Topology::Overlay;
+  if (s == "pseudo") return Topology::Pseudo;
   if (s == "source") return Topology::Source;
   if (s == "target") return Topology::Target;
-  throw InputError("unknown topology '" + s + "' (metamesh, source or target)");
+  throw InputError("unknown topology '" + s + "' (metamesh, overlay, pseudo, source or target)");
 }
 
 Precision parse_precision(const std::string& s) {
@@ -120,6 +153,8 @@ double stage_start_fraction(const std::string& stage) {
 const char* to_string(Topology t) {
   switch (t) {
     case Topology::Metamesh: return "metamesh";
+    case Topology::Overlay: return "overlay";
+    case Topology::Pseudo: return "pseudo";
     case Topology::Source: return "source";
     case Topology::Target: return "target";
   }
@@ -185,9 +220,20 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
 
   stage("metamesh");
   t.reset();
-  if (opt.topology == Topology::Metamesh) {
+  if (opt.topology == Topology::Metamesh || opt.topology == Topology::Overlay) {
+    Overlay o = build_overlay(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, exec);
+    validate(o, exec);
+    c.metamesh_report = {{"overlay", o.report}};
+    if (opt.topology == Topology::Metamesh) {
+      c.metamesh_report["simplification"] = simplify_overlay(o, src.in.mesh, tgt.in.mesh, c.pairs, opt.two_ended, exec);
+      validate(o, exec);
+    }
+    c.start.F = std::move(o.F);
+    c.start.V = std::move(o.source_pos);
+    c.end = std::move(o.target_pos);
+  } else if (opt.topology == Topology::Pseudo) {
     Metamesh m = build_metamesh(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, meta_opt);
-    c.metamesh_report = nlohmann::json::parse(m.report.to_json());
+    c.metamesh_report = m.report;
     c.start.F = std::move(m.F);
     c.start.V = std::move(m.source_pos);
     c.end = std::move(m.target_pos);
@@ -264,11 +310,14 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
                                             {"samples", ho.samples}};
       return side;
     };
+    const bool source_exact = opt.topology == Topology::Source || opt.topology == Topology::Overlay;
+    const bool target_exact = opt.topology == Topology::Target || opt.topology == Topology::Overlay ||
+                              opt.topology == Topology::Pseudo;
     // The two sides side by side: their serial parts (BVH and KD-tree builds) overlap.
     nlohmann::json source_errors, target_errors;
     mm::parallel_invoke(
-        exec.serial, [&] { source_errors = sides(src.in.mesh, start, "source", opt.topology == Topology::Source); },
-        [&] { target_errors = sides(tgt.in.mesh, end_mesh, "target", opt.topology != Topology::Source); });
+        exec.serial, [&] { source_errors = sides(src.in.mesh, start, "source", source_exact); },
+        [&] { target_errors = sides(tgt.in.mesh, end_mesh, "target", target_exact); });
     errors.update(source_errors);
     errors.update(target_errors);
     t_error = te.seconds();

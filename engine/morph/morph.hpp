@@ -14,6 +14,7 @@
 #include "engine/check/prepare_input.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "engine/metamesh/metamesh.hpp"
+#include "engine/metamesh/simplify_two_ended.hpp"
 #include "engine/morph/frame_path.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/sphere/sphere_map.hpp"
@@ -21,9 +22,12 @@
 
 namespace mm {
 
-// metamesh: the paper's pseudo-metamesh (default). source / target: the morph on that input's own mesh
-// and vertex order, its vertices mapped onto the other surface through the spherical correspondence.
-enum class Topology { Metamesh, Source, Target };
+// metamesh (default): the exact overlay of the two warped embeddings, simplified with both ends in view
+// (engine/metamesh/simplify_two_ended.hpp). overlay: that overlay unsimplified, both ends the inputs
+// exactly. pseudo: the paper's pseudo-metamesh (3.5). source / target: the morph on that input's own
+// mesh and vertex order, its vertices mapped onto the other surface through the spherical
+// correspondence.
+enum class Topology { Metamesh, Overlay, Pseudo, Source, Target };
 
 struct MorphOptions {
   std::string features;       // feature-pair JSON file; empty: none (PCA frames align the spheres)
@@ -38,7 +42,8 @@ struct MorphOptions {
   // Sweeps of area-target relaxation of each warped embedding whose warp went vertex by vertex or held
   // vertices back, features pinned (engine/warp/relax_pinned.hpp).
   int32_t warp_relax_sweeps = 10;
-  MetameshOptions metamesh;
+  MetameshOptions metamesh;    // --topology pseudo
+  TwoEndedOptions two_ended;   // --topology metamesh (the feature points are pinned)
   int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
   GlbOptions glb;                  // DIR/morph.glb (engine/gltf/write_glb.hpp)
   bool keep_unwarped = false;      // keep each sphere as it was before the warp (MorphSide::unwarped)
