@@ -26,6 +26,12 @@ find_package(nanoflann REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(GTest REQUIRED)
+# SuiteSparse's CHOLMOD (Debian libsuitesparse-dev ships no CMake package): the rigid interpolation's factor.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+add_library(cholmod INTERFACE)
+target_include_directories(cholmod INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(cholmod INTERFACE ${CHOLMOD_LIBRARY})
 find_package(TinyGLTF REQUIRED)      # the morph as glTF (engine/gltf)
 find_package(meshoptimizer REQUIRED) # glTF quantization; speed yardstick of the simplification benchmark
 find_package(LibArchive REQUIRED)    # the workbench's zip of the OBJ frames
@@ -69,7 +75,7 @@ mm_add_module(sphere   KERNELS flatten split relax DEPS mm_simplify mm_check emb
 mm_add_module(warp     KERNELS rbf DEPS mm_core mm_sphere nanoflann::nanoflann nlohmann_json::nlohmann_json)
 mm_add_module(metamesh KERNELS locate arc_trace DEPS mm_core mm_check embree)
 mm_add_module(gltf     DEPS mm_core TinyGLTF::TinyGLTF meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json)
-mm_add_module(morph    DEPS mm_io mm_check mm_gen mm_sphere mm_warp mm_metamesh mm_gltf nlohmann_json::nlohmann_json)
+mm_add_module(morph    DEPS mm_io mm_check mm_gen mm_sphere mm_warp mm_metamesh mm_gltf cholmod nlohmann_json::nlohmann_json)
 mm_add_module(batch    DEPS mm_morph)
 mm_add_module(serve    DEPS mm_morph PkgConfig::HTTPLIB LibArchive::LibArchive)
 mm_add_module(render   DEPS mm_core embree)

@@ -1,7 +1,5 @@
 #include "engine/morph/morph.hpp"
 
-#include <tbb/parallel_for.h>
-
 #include <cstdio>
 #include <fstream>
 
@@ -16,7 +14,6 @@
 #include "engine/morph/defects_report.hpp"
 #include "engine/metamesh/overlay.hpp"
 #include "engine/morph/metamesh_json.hpp"
-#include "engine/morph/interpolate.hpp"
 #include "engine/morph/pose_path.hpp"
 #include "engine/morph/staging_dir.hpp"
 #include "engine/simplify/normalize.hpp"
@@ -68,39 +65,16 @@ TriMesh sphere_in_file_order(const Side& s) {
   return out;
 }
 
-// The pose path of the morph: the PCA poses of both inputs, the feature points in input coordinates.
-PosePath pose_path(const MorphComputation& c) {
-  std::vector<Vec3> a, b;
-  for (const FeaturePair& p : c.pairs) {
-    a.push_back(c.src.in.mesh.V[p.source]);
-    b.push_back(c.tgt.in.mesh.V[p.target]);
-  }
-  return make_pose_path(c.src.pose, c.tgt.pose, a, b);
-}
 
-void write_frames(const std::filesystem::path& dir, const TriMesh& start, const std::vector<Vec3>& end,
-                  int32_t frames, const PosePath* pose, Precision precision, const Exec& exec) {
+void write_frames(const std::filesystem::path& dir, const FramePath& path, const std::vector<Tri>& F,
+                  int32_t frames, Precision precision, const Exec& exec) {
   std::filesystem::create_directories(dir);
-  const std::string faces = obj_face_lines(start.F);  // the same in every frame: formatted once
-  auto one = [&](int32_t i, std::vector<Vec3>& V) {
-    const double t = frames == 1 ? 0.0 : double(i) / double(frames - 1);
-    if (pose)
-      pose->frame(start.V, end, t, V);
-    else
-      interpolate(start.V, end, t, V);
+  const std::string faces = obj_face_lines(F);  // the same in every frame: formatted once
+  sample_frames(path, frames, exec, [&](int32_t i, const std::vector<Vec3>& V) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.obj", i);
     write_obj_frame((dir / name).string(), V, faces, precision);
-  };
-  if (exec.serial) {
-    std::vector<Vec3> V;
-    for (int32_t i = 0; i < frames; ++i) one(i, V);
-  } else {
-    mm::parallel_for(tbb::blocked_range<int32_t>(0, frames, 1), [&](const tbb::blocked_range<int32_t>& r) {
-      thread_local std::vector<Vec3> V;  // reused from frame to frame
-      for (int32_t i = r.begin(); i < r.end(); ++i) one(i, V);
-    });
-  }
+  });
 }
 
 nlohmann::json side_json(const Side& s) {
@@ -142,6 +116,16 @@ nlohmann::json simplify_overlay(Overlay& o, const TriMesh& source, const TriMesh
 
 }  // namespace
 
+// The pose path of the morph: the PCA poses of both inputs, the feature points in input coordinates.
+PosePath pose_path(const MorphComputation& c) {
+  std::vector<Vec3> a, b;
+  for (const FeaturePair& p : c.pairs) {
+    a.push_back(c.src.in.mesh.V[p.source]);
+    b.push_back(c.tgt.in.mesh.V[p.target]);
+  }
+  return make_pose_path(c.src.pose, c.tgt.pose, a, b);
+}
+
 Topology parse_topology(const std::string& s) {
   if (s == "metamesh") return Topology::Metamesh;
   if (s == "overlay") return Topology::Overlay;
@@ -157,12 +141,6 @@ Precision parse_precision(const std::string& s) {
   throw InputError("unknown precision '" + s + "' (single or double)");
 }
 
-Interpolation parse_interpolation(const std::string& s) {
-  if (s == "pose") return Interpolation::Pose;
-  if (s == "linear") return Interpolation::Linear;
-  throw InputError("unknown interpolation '" + s + "' (pose or linear)");
-}
-
 double stage_start_fraction(const std::string& stage) {
   // cow -> horse with 30 frames: read 0.05, sphere 0.66, warp 0.22, metamesh 0.25, error and write 0.6 s.
   static const std::pair<const char*, double> starts[] = {
@@ -171,8 +149,6 @@ double stage_start_fraction(const std::string& stage) {
     if (stage == name) return f;
   return 0.0;
 }
-
-const char* to_string(Interpolation i) { return i == Interpolation::Pose ? "pose" : "linear"; }
 
 const char* to_string(Topology t) {
   switch (t) {
@@ -293,6 +269,11 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   // The approximation errors (a report figure) and the files are independent: the parallel path computes
   // them side by side (mm::parallel_invoke; the writing is bound by the file system).
   nlohmann::json errors = nlohmann::json::object();
+  // The frames' path, set up once (the rigid path's factorization) for the frames, the glb and the defects.
+  Timer tp;
+  const FramePath path(start.V, end, start.F, opt.interpolation, pose_path(c), exec);
+  const double t_path = tp.seconds();
+  const nlohmann::json rigid_report = path.rigid() ? path.rigid()->report().to_json() : nlohmann::json(nullptr);
   double t_error = 0.0, t_write = 0.0;
   nlohmann::json glb;  // null when --no-glb
   auto measure = [&] {
@@ -348,17 +329,9 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     write_mesh((out.path() / "meta_target.obj").string(), TriMesh{end, start.F});
     write_mesh((out.path() / "sphere_source.obj").string(), sphere_in_file_order(src));
     write_mesh((out.path() / "sphere_target.obj").string(), sphere_in_file_order(tgt));
-    const PosePath pose = pose_path(c);
-    if (opt.frames > 0)
-      write_frames(out.path() / "frames", start, end, opt.frames,
-                   opt.interpolation == Interpolation::Pose ? &pose : nullptr, opt.frame_precision, exec);
+    if (opt.frames > 0) write_frames(out.path() / "frames", path, start.F, opt.frames, opt.frame_precision, exec);
     if (opt.glb.enabled) {
-      const PositionsAt at = [&](double t, std::vector<Vec3>& V) {
-        if (opt.interpolation == Interpolation::Pose)
-          pose.frame(start.V, end, t, V);
-        else
-          interpolate(start.V, end, t, V);
-      };
+      const PositionsAt at = [&](double t, std::vector<Vec3>& V) { path.frame(t, V); };
       glb = write_glb((out.path() / "morph.glb").string(), start.F, at,
                       opt.interpolation == Interpolation::Linear, opt.glb, exec).to_json();
     }
@@ -369,13 +342,8 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   double t_defects = 0.0;
   auto measure_defects = [&] {
     Timer td;
-    const PosePath pose = pose_path(c);
-    defects = morph_defects_json(src.in.mesh, tgt.in.mesh, start.F, [&](double t, std::vector<Vec3>& V) {
-      if (opt.interpolation == Interpolation::Pose)
-        pose.frame(start.V, end, t, V);
-      else
-        interpolate(start.V, end, t, V);
-    }, exec);
+    defects = morph_defects_json(src.in.mesh, tgt.in.mesh, start.F,
+                                 [&](double t, std::vector<Vec3>& V) { path.frame(t, V); }, exec);
     t_defects = td.seconds();
   };
   if (opt.error_samples > 0) stage("error");
@@ -409,6 +377,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"source_plus_target_vertices", src.in.mesh.num_vertices() + tgt.in.mesh.num_vertices()}}},
       {"metamesh", c.metamesh_report},
       {"approximation_error", errors},
+      {"rigid_interpolation", rigid_report},
       {"surface_defects", defects},
       {"glb", glb},
       {"seconds",
@@ -419,6 +388,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"error", t_error},
         {"defects", t_defects},
         {"write", t_write},
+        {"frame_setup", t_path},
         {"total", total.seconds()}}}};
   {
     std::ofstream f(out.path() / "report.json");

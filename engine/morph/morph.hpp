@@ -15,6 +15,7 @@
 #include "engine/metamesh/map_to_surface.hpp"
 #include "engine/metamesh/metamesh.hpp"
 #include "engine/metamesh/simplify_two_ended.hpp"
+#include "engine/morph/frame_path.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/sphere/sphere_map.hpp"
 #include "engine/warp/warp.hpp"
@@ -27,11 +28,6 @@ namespace mm {
 // mesh and vertex order, its vertices mapped onto the other surface through the spherical
 // correspondence.
 enum class Topology { Metamesh, Overlay, Pseudo, Source, Target };
-
-// How the frames move between t = 0 and t = 1: `pose` (default) interpolates the shapes in a common
-// frame and the pose separately (engine/morph/pose_path.hpp); `linear` is eq. (7) in the inputs' own
-// coordinates.
-enum class Interpolation { Pose, Linear };
 
 struct MorphOptions {
   std::string features;       // feature-pair JSON file; empty: none (PCA frames align the spheres)
@@ -92,6 +88,10 @@ struct MorphComputation {
 MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
                                const ProgressFn& progress = {});
 
+// The pose path of the morph (engine/morph/pose_path.hpp): the PCA poses of both inputs, the feature
+// points in input coordinates.
+PosePath pose_path(const MorphComputation& c);
+
 // Morphs SOURCE into TARGET and writes out_dir (see README: meta_source.obj, meta_target.obj,
 // sphere_source.obj, sphere_target.obj, frames/frame_NNNN.obj, report.json). Returns the report.
 // Throws mm::ReadError / mm::InputError for bad inputs and mm::Error when a stage cannot finish; nothing
@@ -105,7 +105,5 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
 Topology parse_topology(const std::string& s);
 Precision parse_precision(const std::string& s);  // "single" or "double"
 const char* to_string(Topology t);
-Interpolation parse_interpolation(const std::string& s);
-const char* to_string(Interpolation i);
 
 }  // namespace mm
