@@ -123,7 +123,7 @@ TEST(Batch, StopFlagInterruptsCleanly) {
   EXPECT_FALSE(fs::exists(d / "out" / "sphere-plate"));
 }
 
-TEST(Batch, MergeJoinsShards) {
+TEST(Batch, MergeJoinsShardsInManifestOrderAndRefusesMismatchedShards) {
   const fs::path d = test::temp_dir("merge");
   const fs::path m = write_manifest(d);
   BatchOptions o = quick();
@@ -135,5 +135,16 @@ TEST(Batch, MergeJoinsShards) {
   const nlohmann::json j = merge_batches({(d / "s1/batch.json").string(), (d / "s2/batch.json").string()});
   EXPECT_EQ(j["totals"]["pairs"], 3);
   EXPECT_EQ(j["totals"]["failed"], 1);
+  std::vector<std::string> names;
+  for (const nlohmann::json& p : j["pairs"]) names.push_back(p["name"]);
+  EXPECT_EQ(names, (std::vector<std::string>{"sphere-plate", "broken", "plate-sphere"}));  // shards given 2, 1:
+  EXPECT_EQ(merge_batches({(d / "s2/batch.json").string(), (d / "s1/batch.json").string()})["pairs"], j["pairs"]);
   EXPECT_THROW(merge_batches({(d / "s1/batch.json").string(), (d / "s1/batch.json").string()}), InputError);
+  test::write_text(d / "third.json", R"({"shard": "2/3", "pairs": [{"name": "x", "status": "ok"}], "totals": {}})");
+  try {
+    merge_batches({(d / "s1/batch.json").string(), (d / "third.json").string()});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("third.json: shard 2/3"), std::string::npos) << e.what();
+  }
 }

@@ -290,16 +290,27 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
 nlohmann::json merge_batches(const std::vector<std::string>& paths) {
   nlohmann::json merged = {{"shards", paths}, {"pairs", nlohmann::json::array()}};
   std::map<std::string, std::string> owner;
+  std::map<int64_t, nlohmann::json> by_position;  // manifest position -> pair
+  int32_t shard_n = 0;
   int64_t ok = 0, failed = 0, interrupted = 0;
   double seconds = 0.0, faces = 0.0, peak = 0.0;
   for (const std::string& path : paths) {
     const nlohmann::json j = read_json_file(path);
     if (!j.contains("pairs") || !j.contains("totals")) throw InputError(path + ": not a batch.json");
+    const std::string tag = j.value("shard", "1/1");
+    int32_t k = 0, n = 0;
+    if (std::sscanf(tag.c_str(), "%d/%d", &k, &n) != 2 || k < 1 || k > n)
+      throw InputError(path + ": bad shard '" + tag + "'");
+    if (shard_n == 0) shard_n = n;
+    if (n != shard_n)
+      throw InputError(path + ": shard " + tag + ", but " + paths[0] + " is one of " + std::to_string(shard_n));
+    int64_t position = k - 1;  // shard K/N holds manifest positions K-1, K-1+N, ...
     for (const nlohmann::json& p : j["pairs"]) {
       const std::string name = p.value("name", "");
       if (auto [it, fresh] = owner.emplace(name, path); !fresh)
         throw InputError(path + ": pair '" + name + "' is also in " + it->second);
-      merged["pairs"].push_back(p);
+      if (!by_position.emplace(position, p).second) throw InputError(path + ": shard " + tag + " is given twice");
+      position += n;
     }
     const nlohmann::json& t = j["totals"];
     ok += t.value("ok", 0);
@@ -309,6 +320,7 @@ nlohmann::json merge_batches(const std::vector<std::string>& paths) {
     faces += t.value("input_faces_per_second", 0.0) * t.value("seconds", 0.0);
     peak = std::max(peak, t.value("peak_memory_mb", 0.0));
   }
+  for (auto& [position, p] : by_position) merged["pairs"].push_back(std::move(p));
   merged["totals"] = totals_json(merged["pairs"].size(), ok, failed, interrupted, seconds, faces, peak);
   return merged;
 }

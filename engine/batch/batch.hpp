@@ -45,8 +45,9 @@ std::atomic<bool>& batch_stop_flag();
 nlohmann::json run_batch(const std::string& manifest, const std::filesystem::path& out_dir,
                          const BatchOptions& opt);
 
-// Joins shard summaries into one (pairs concatenated, totals recomputed). Throws mm::InputError when two
-// shards report the same pair.
+// Joins shard summaries into one: the pairs in manifest order (shard K/N lists positions K-1, K-1+N, ...),
+// totals recomputed. Throws mm::InputError when two shards report the same pair or the shards split the
+// manifest into different counts.
 nlohmann::json merge_batches(const std::vector<std::string>& batch_json_paths);
 
 // True when out_dir/NAME holds a complete morph output for `pair` (report.json parses, names the same
