@@ -17,10 +17,9 @@ void BM_BuildMetamesh(benchmark::State& state) {
   const fixtures::Input& src = reverse ? octa : ico;
   const fixtures::Input& tgt = reverse ? ico : octa;
   MetameshOptions opt;
-  opt.exec.serial = state.range(1) != 0;
   MetameshReport r;
   for (auto _ : state) {
-    const Metamesh M = build_metamesh(src.mesh, src.S, tgt.mesh, tgt.S, opt);
+    const Metamesh M = build_metamesh(src.mesh, src.S, tgt.mesh, tgt.S, opt, Exec{state.range(1) != 0, 0});
     r = M.report;
     benchmark::DoNotOptimize(M.F.data());
   }

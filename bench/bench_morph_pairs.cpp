@@ -40,11 +40,10 @@ void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bo
   }
   MorphOptions opt;
   opt.features = features;
-  opt.exec.serial = serial;
   const fs::path out = fs::temp_directory_path() / ("mm-bench-morph-" + pair);
   nlohmann::json rep;
   for (auto _ : state) {
-    rep = morph_files(source, target, opt, out);
+    rep = morph_files(source, target, opt, Exec{serial, 0}, out);
     fs::remove_all(out);
   }
   for (const char* s : {"read", "sphere", "warp", "metamesh", "error", "write"})

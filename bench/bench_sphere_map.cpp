@@ -33,11 +33,10 @@ void BM_SphereMap(benchmark::State& state, const std::string& name, bool serial,
     return;
   }
   SphereOptions opt;
-  opt.exec.serial = serial;
   opt.force_tetrahedron = tet;
   SphereReport rep;
   for (auto _ : state) {
-    SphereResult r = sphere_map(*m, opt);
+    SphereResult r = sphere_map(*m, opt, Exec{serial, 0});
     benchmark::DoNotOptimize(r.S.data());
     rep = r.report;
   }

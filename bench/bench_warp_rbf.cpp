@@ -64,12 +64,11 @@ void BM_WarpEmbeddings(benchmark::State& state) {
   for (const Vec3& d : dirs)
     pairs.push_back({"f", warp_test::nearest(Sa0, d.normalized()), warp_test::nearest(Sb0, turn * d.normalized())});
   WarpOptions opt;
-  opt.exec.serial = state.range(1) != 0;
   for (auto _ : state) {
     state.PauseTiming();
     std::vector<Vec3> Sa = Sa0, Sb = Sb0;
     state.ResumeTiming();
-    benchmark::DoNotOptimize(warp_embeddings(Sa, a.F, Sb, b.F, pairs, opt).max_residual);
+    benchmark::DoNotOptimize(warp_embeddings(Sa, a.F, Sb, b.F, pairs, opt, Exec{state.range(1) != 0, 0}).max_residual);
   }
   state.counters["vertices"] = static_cast<double>(Sa0.size() + Sb0.size());
 }

@@ -14,6 +14,7 @@ namespace {
 struct BatchArgs {
   std::string manifest, out, shard = "1/1";
   BatchOptions opt;
+  Exec exec;
   bool quiet = false;
 };
 
@@ -32,9 +33,8 @@ int run(BatchArgs& a) {
     throw InputError("--shard '" + a.shard + "': expected K/N, e.g. 2/4");
   }
   a.opt.progress = !a.quiet;
-  ThreadScope threads(a.opt.morph.exec);
   std::signal(SIGINT, on_sigint);
-  const nlohmann::json s = run_batch(a.manifest, a.out, a.opt);
+  const nlohmann::json s = run_batch(a.manifest, a.out, a.opt, a.exec);
   std::signal(SIGINT, SIG_DFL);
   const nlohmann::json& t = s["totals"];
   std::cout << "batch: " << t["ok"] << " ok, " << t["failed"] << " failed, " << t["interrupted"]
@@ -58,7 +58,7 @@ Register reg(50, [](CLI::App& app, int* status) {
   sub->add_option("--shard", a->shard, "take shard K of N of the manifest (K/N, 1-based)")->capture_default_str();
   sub->add_flag("--resume", a->opt.resume, "skip pairs whose output is complete");
   sub->add_flag("--quiet", a->quiet, "no progress lines on stderr");
-  add_exec_options(*sub, a->opt.morph.exec);
+  add_exec_options(*sub, a->exec);
   sub->callback([a, status] { *status = run(*a); });
 });
 

@@ -27,6 +27,17 @@ Register reg(60, [](CLI::App& app, int* status) {
     opt.features = a->features;
     const int n = a->threads > 0 ? a->threads : static_cast<int>(std::thread::hardware_concurrency());
     const CompareResult r = compare_paths(a->source, a->target, opt, n);
+    std::printf("%-22s %-22s %-22s\n", "run", "source sphere", "target sphere");
+    for (const RunSummary& s : r.runs) {
+      auto side = [&](const std::string& path, int64_t moves) {
+        return path + ", " + std::to_string(moves) + " moves";
+      };
+      std::printf("%-22s %-22s %-22s\n", s.name.c_str(), side(s.source_path, s.source_flatten_moves).c_str(),
+                  side(s.target_path, s.target_flatten_moves).c_str());
+    }
+    std::printf("curvature flattening: the serial reference run used the serial kernel (one vertex at a time "
+                "from a max-|K| heap), the parallel runs the batched kernel (independent sets): their move "
+                "orders differ, so the serial row may differ below; the parallel rows must not.\n\n");
     std::printf("%-22s %-28s %14s %8s %9s\n", "stage", "between", "max diff", "bitwise", "topology");
     for (const StageDiff& d : r.diffs)
       std::printf("%-22s %-28s %14.3g %8s %9s\n", d.stage.c_str(), d.between.c_str(), d.max_diff,

@@ -10,7 +10,6 @@ namespace {
 
 struct ConvertArgs {
   std::string in, out;
-  mm::Exec exec;
 };
 
 const mm::cli::Register reg(90, [](CLI::App& app, int* status) {
@@ -20,9 +19,7 @@ const mm::cli::Register reg(90, [](CLI::App& app, int* status) {
                                      "writes .obj .ply)");
   sub->add_option("IN", args->in, "input mesh")->required();
   sub->add_option("-o,--output", args->out, "output mesh (.obj or .ply)")->required();
-  mm::cli::add_exec_options(*sub, args->exec);
   sub->callback([args, status] {
-    const mm::cli::ThreadScope scope(args->exec);
     const mm::TriMesh mesh = mm::read_mesh(args->in);
     mm::write_mesh(args->out, mesh);
     std::cout << "convert: " << args->in << " -> " << args->out << " (" << mesh.num_vertices()

@@ -17,11 +17,9 @@ struct GenerateArgs {
   std::string shape, out;
   int resolution = 0, subdivide = 0;
   int64_t irregular = -1;
-  Exec exec;
 };
 
 int generate(const GenerateArgs& a) {
-  ThreadScope threads(a.exec);
   Timer t;
   TriMesh mesh = make_shape(a.shape, a.resolution);
   for (int l = 0; l < a.subdivide; ++l) mesh = subdivide_midpoint(mesh);
@@ -36,11 +34,9 @@ int generate(const GenerateArgs& a) {
 struct SubdivideArgs {
   std::string input, out;
   int levels = 1;
-  Exec exec;
 };
 
 int subdivide(const SubdivideArgs& a) {
-  ThreadScope threads(a.exec);
   TriMesh mesh = read_mesh(a.input);
   Timer t;
   for (int l = 0; l < a.levels; ++l) {
@@ -79,7 +75,6 @@ Register reg_generate(95, [](CLI::App& app, int* status) {
   sub->add_option("--irregular", a->irregular, "randomize connectivity with this seed (random edge flips)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("-o,--output", a->out, "mesh file to write (.obj or .ply)")->required();
-  add_exec_options(*sub, a->exec);
   sub->callback([a, status] { *status = generate(*a); });
 });
 
@@ -89,7 +84,6 @@ Register reg_subdivide(96, [](CLI::App& app, int* status) {
   sub->add_option("input", a->input, "input mesh (.obj .off .ply .stl)")->required();
   sub->add_option("-o,--output", a->out, "mesh file to write (.obj or .ply)")->required();
   sub->add_option("--levels", a->levels, "subdivision levels")->check(CLI::Range(0, 6))->capture_default_str();
-  add_exec_options(*sub, a->exec);
   sub->callback([a, status] { *status = subdivide(*a); });
 });
 

@@ -17,7 +17,6 @@ namespace {
 struct InfoArgs {
   std::string file;
   bool json = false;
-  Exec exec;
 };
 
 nlohmann::json to_json(const std::string& file, const MeshStats& s) {
@@ -73,7 +72,6 @@ void print_text(const std::string& file, const MeshStats& s) {
 }
 
 int run(const InfoArgs& a) {
-  ThreadScope threads(a.exec);
   const MeshStats s = analyze_mesh(read_mesh(a.file));
   if (a.json) std::cout << to_json(a.file, s).dump(2) << "\n";
   else print_text(a.file, s);
@@ -85,7 +83,6 @@ Register reg(10, [](CLI::App& app, int* status) {
   CLI::App* sub = app.add_subcommand("info", "mesh statistics and morph-input validity (exit 0 valid, 2 invalid)");
   sub->add_option("file", a->file, "mesh file (OBJ, OFF, PLY, STL)")->required();
   sub->add_flag("--json", a->json, "print the statistics as JSON");
-  add_exec_options(*sub, a->exec);
   sub->callback([a, status] { *status = run(*a); });
 });
 

@@ -13,6 +13,7 @@ struct MorphArgs {
                                               frame_precision = "single";
   int32_t frames = 30;
   MorphOptions opt;
+  Exec exec;
 };
 
 void add_morph_options(CLI::App& sub, MorphArgs& a) {
@@ -46,17 +47,16 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
       ->capture_default_str();
   sub.add_option("--error-samples", a.opt.error_samples, "area samples per side for the approximation errors")
       ->capture_default_str();
-  add_exec_options(sub, a.opt.exec);
+  add_exec_options(sub, a.exec);
 }
 
 int run(MorphArgs& a) {
-  ThreadScope threads(a.opt.exec);
   a.opt.features = a.features;
   a.opt.frames = a.frames;
   a.opt.topology = parse_topology(a.topology);
   a.opt.interpolation = parse_interpolation(a.interpolation);
   a.opt.frame_precision = parse_precision(a.frame_precision);
-  const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.out, [](const std::string& stage) {
+  const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.exec, a.out, [](const std::string& stage) {
     std::cerr << "metamorph: " << stage << "\n";
   });
   for (const auto& w : r["warp"]["warnings"]) std::cerr << "metamorph: warning: " << w.get<std::string>() << "\n";

@@ -34,7 +34,6 @@ bool parse_size(const std::string& s, int32_t& w, int32_t& h) {
 }
 
 int run(RenderArgs& a) {
-  ThreadScope threads(a.exec);
   parse_size(a.size, a.opt.width, a.opt.height);  // validated by the option's check
   const std::map<std::string, View> views{
       {"front", View::front}, {"side", View::side}, {"top", View::top}, {"iso", View::iso}};

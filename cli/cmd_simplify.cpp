@@ -22,7 +22,6 @@ struct SimplifyArgs {
   double error = -1;
   int32_t window = 100;
   double length_weight = 0.0;
-  Exec exec;
 };
 
 void run(const SimplifyArgs& a) {
@@ -68,9 +67,7 @@ const Register reg(20, [](CLI::App& app, int* status) {
                   "edge length term added to the QEM cost (x mean face area; 0: plain Garland-Heckbert)")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
-  add_exec_options(*sub, args->exec);
   sub->callback([args, status] {
-    const ThreadScope scope(args->exec);
     run(*args);
     *status = 0;
   });

@@ -18,16 +18,16 @@ struct SphereArgs {
   std::string input, out, report;
   bool no_relax = false;
   SphereOptions opt;
+  Exec exec;
 };
 
 int run(SphereArgs& a) {
-  ThreadScope threads(a.opt.exec);
   MorphInput in = prepare_input(read_mesh(a.input), a.input);
   for (const std::string& w : in.warnings) std::cerr << "metamorph: warning: " << w << "\n";
   TriMesh& mesh = in.mesh;
   apply_pose(pca_pose(mesh.V, mesh.F), mesh.V);
   a.opt.relax = !a.no_relax;
-  const SphereResult res = sphere_map(mesh, a.opt);
+  const SphereResult res = sphere_map(mesh, a.opt, a.exec);
 
   // Back to the file's numbering; vertices the file does not reference are written at the origin.
   TriMesh out;
@@ -79,7 +79,7 @@ Register reg(30, [](CLI::App& app, int* status) {
   sub->add_option("--relax-iterations", a->opt.relax_iterations, "final relaxation sweeps at full resolution")
       ->check(CLI::Range(0, 100000))->capture_default_str();
   sub->add_flag("--tetrahedron", a->opt.force_tetrahedron, "skip the flattening: the guaranteed path");
-  add_exec_options(*sub, a->opt.exec);
+  add_exec_options(*sub, a->exec);
   sub->callback([a, status] { *status = run(*a); });
 });
 

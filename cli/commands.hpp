@@ -26,14 +26,8 @@ struct Register {
 // The main job with no arguments: morph the built-in default pair (cli/cmd_morph.cpp).
 int run_default();
 
-// --threads N and --serial, shared by every command; returns the Exec the flags fill in.
+// --threads N and --serial, shared by the commands that run parallel kernels: they fill in exec, which
+// the command hands to the engine (the engine applies the thread count).
 void add_exec_options(CLI::App& sub, Exec& exec);
-
-// Applies exec's thread limit for the lifetime of the returned object (tbb::global_control).
-struct ThreadScope {
-  explicit ThreadScope(const Exec& exec);
-  ~ThreadScope();
-  void* control = nullptr;
-};
 
 }  // namespace mm::cli

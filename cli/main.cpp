@@ -1,8 +1,6 @@
 // metamorph: morph between two closed genus-0 triangle meshes (Mocanu & Zaharia, "A Complete Framework
 // for 3D Mesh Morphing"). This file only dispatches to the subcommands and maps errors to exit codes:
 // 0 success, 1 unreadable input or failure, 2 invalid input.
-#include <tbb/global_control.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,12 +24,6 @@ void add_exec_options(CLI::App& sub, Exec& exec) {
       ->check(CLI::NonNegativeNumber);
   sub.add_flag("--serial", exec.serial, "run the serial reference kernels");
 }
-
-ThreadScope::ThreadScope(const Exec& exec) {
-  if (!exec.serial && exec.threads > 0)
-    control = new tbb::global_control(tbb::global_control::max_allowed_parallelism, exec.threads);
-}
-ThreadScope::~ThreadScope() { delete static_cast<tbb::global_control*>(control); }
 
 namespace {
 

@@ -18,6 +18,7 @@
 #include "engine/core/exec.hpp"
 #include "engine/core/halfedges.hpp"
 #include "engine/core/mesh.hpp"
+#include "engine/core/parallel.hpp"
 
 namespace mm {
 
@@ -77,7 +78,7 @@ struct FlattenMoves {
 };
 
 // Each operation below has a serial reference (_serial) and a TBB path (_parallel); the unsuffixed
-// function dispatches on exec.serial.
+// function dispatches on exec.serial and runs the parallel twin under exec's thread count.
 // Mean face area of (V, F), summed in face order.
 double flatten_mean_face_area_serial(const std::vector<Vec3>& V, const std::vector<Tri>& F);
 double flatten_mean_face_area_parallel(const std::vector<Vec3>& V, const std::vector<Tri>& F);
@@ -110,23 +111,27 @@ FlattenStar flatten_star_test_parallel(const std::vector<Vec3>& T, const std::ve
 
 inline double flatten_mean_face_area(const std::vector<Vec3>& V, const std::vector<Tri>& F,
                                      const Exec& exec) {
-  return exec.serial ? flatten_mean_face_area_serial(V, F) : flatten_mean_face_area_parallel(V, F);
+  if (exec.serial) return flatten_mean_face_area_serial(V, F);
+  return with_threads(exec, [&] { return flatten_mean_face_area_parallel(V, F); });
 }
 inline Vec3 flatten_centroid(const std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& exec) {
-  return exec.serial ? flatten_centroid_serial(V, F) : flatten_centroid_parallel(V, F);
+  if (exec.serial) return flatten_centroid_serial(V, F);
+  return with_threads(exec, [&] { return flatten_centroid_parallel(V, F); });
 }
 inline void flatten_refresh(const std::vector<Vec3>& V, const VertexRings& R, double chi, FlattenWork& w,
                             const Exec& exec) {
-  exec.serial ? flatten_refresh_serial(V, R, chi, w) : flatten_refresh_parallel(V, R, chi, w);
+  if (exec.serial) return flatten_refresh_serial(V, R, chi, w);
+  with_threads(exec, [&] { flatten_refresh_parallel(V, R, chi, w); });
 }
 inline FlattenMoves flatten_moves(std::vector<Vec3>& V, const VertexRings& R, const FlattenStep& step,
                                   int64_t max_moves, FlattenWork& w, const Exec& exec) {
-  return exec.serial ? flatten_moves_serial(V, R, step, max_moves, w)
-                     : flatten_moves_parallel(V, R, step, max_moves, w);
+  if (exec.serial) return flatten_moves_serial(V, R, step, max_moves, w);
+  return with_threads(exec, [&] { return flatten_moves_parallel(V, R, step, max_moves, w); });
 }
 inline FlattenStar flatten_star_test(const std::vector<Vec3>& T, const std::vector<Tri>& F,
                                      const Exec& exec) {
-  return exec.serial ? flatten_star_test_serial(T, F) : flatten_star_test_parallel(T, F);
+  if (exec.serial) return flatten_star_test_serial(T, F);
+  return with_threads(exec, [&] { return flatten_star_test_parallel(T, F); });
 }
 
 }  // namespace mm

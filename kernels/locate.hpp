@@ -61,10 +61,10 @@ class SphereLocator {
   void* scene_ = nullptr;      // RTCScene
 };
 
-// out[i] = loc.locate_one(queries[i]). Serial reference loop or tbb::parallel_for (exec.serial);
+// out[i] = loc.locate_one(queries[i]). Serial reference loop or tbb::parallel_for (exec);
 // bitwise equal results. Queries must be non-zero and finite (checked up front; throws mm::Error).
 void locate(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vector<Location>& out,
-            const Exec& exec = {});
+            const Exec& exec);
 
 // The serial reference loop (what locate() runs when exec.serial).
 void locate_serial(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vector<Location>& out);
@@ -74,6 +74,6 @@ void locate_serial(const SphereLocator& loc, const std::vector<Vec3>& queries, s
 // both paths of locate() run in this order. It changes only the speed, never a result. The sort is
 // stable, so the order is unique: exec.serial runs it in one loop, the parallel path in fixed chunks
 // (kernels/locate_order.cpp), with the same result.
-void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& order, const Exec& exec = {});
+void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& order, const Exec& exec);
 
 }  // namespace mm

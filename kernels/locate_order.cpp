@@ -32,8 +32,8 @@ uint32_t morton_key(const Vec3& q) {
 
 // body(chunk) for every chunk in [0, chunks), in one loop or in parallel.
 template <class Body>
-void for_chunks(size_t chunks, bool serial, const Body& body) {
-  mm::for_range(serial || chunks == 1, size_t{0}, chunks, 1, [&](size_t lo, size_t hi) {
+void for_chunks(size_t chunks, const Exec& exec, const Body& body) {
+  mm::for_range(chunks == 1 ? Exec{true, 1} : exec, size_t{0}, chunks, 1, [&](size_t lo, size_t hi) {
     for (size_t c = lo; c < hi; ++c) body(c);
   });
 }
@@ -53,7 +53,7 @@ void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& ord
   order.resize(n);
   count.resize(chunks * kDigits);
   auto chunk_end = [&](size_t c) { return std::min(n, (c + 1) * kChunk); };
-  for_chunks(chunks, exec.serial, [&](size_t c) {
+  for_chunks(chunks, exec, [&](size_t c) {
     for (size_t i = c * kChunk; i < chunk_end(c); ++i) {
       key[i] = morton_key(queries[i]);
       order[i] = static_cast<uint32_t>(i);
@@ -62,7 +62,7 @@ void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& ord
   for (int pass = 0; pass < 3; ++pass) {
     const int shift = pass * kBits;
     auto digit = [shift](uint32_t k) { return (k >> shift) & (kDigits - 1); };
-    for_chunks(chunks, exec.serial, [&](size_t c) {
+    for_chunks(chunks, exec, [&](size_t c) {
       uint32_t* cnt = count.data() + c * kDigits;
       std::fill(cnt, cnt + kDigits, 0u);
       for (size_t i = c * kChunk; i < chunk_end(c); ++i) ++cnt[digit(key[i])];
@@ -75,7 +75,7 @@ void coherent_order(const std::vector<Vec3>& queries, std::vector<uint32_t>& ord
         x = sum;
         sum += here;
       }
-    for_chunks(chunks, exec.serial, [&](size_t c) {
+    for_chunks(chunks, exec, [&](size_t c) {
       uint32_t* slot = count.data() + c * kDigits;
       for (size_t i = c * kChunk; i < chunk_end(c); ++i) {
         const uint32_t s = slot[digit(key[i])]++;

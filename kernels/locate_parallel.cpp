@@ -16,15 +16,14 @@ namespace {
 
 // The lowest index of a zero or non-finite query, or n when there is none (chunked, so it is the same
 // on both paths).
-size_t first_bad_query(const std::vector<Vec3>& q, bool serial) {
+size_t first_bad_query(const std::vector<Vec3>& q, const Exec& exec) {
   const size_t n = q.size();
   auto scan = [&](const tbb::blocked_range<size_t>& r, size_t none) {
     for (size_t i = r.begin(); i < r.end(); ++i)
       if (!q[i].allFinite() || q[i].isZero(0.0)) return i;
     return none;
   };
-  if (serial) return scan(tbb::blocked_range<size_t>(0, n), n);
-  return mm::parallel_reduce(tbb::blocked_range<size_t>(0, n, 1 << 16), n, scan,
+  return mm::parallel_reduce(exec, tbb::blocked_range<size_t>(0, n, 1 << 16), n, scan,
                              [](size_t a, size_t b) { return std::min(a, b); });
 }
 
@@ -32,18 +31,20 @@ size_t first_bad_query(const std::vector<Vec3>& q, bool serial) {
 
 void locate(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vector<Location>& out,
             const Exec& exec) {
-  if (const size_t i = first_bad_query(queries, exec.serial); i < queries.size())
-    throw Error("locate: query " + std::to_string(i) + " is zero or not finite");
-  if (exec.serial) {
-    locate_serial(loc, queries, out);
-    return;
-  }
-  thread_local std::vector<uint32_t> order_buf;  // reused across calls: fresh pages cost more than the sort
-  const std::vector<uint32_t>& order = order_buf;   // the caller's buffer, also inside the loop body
-  coherent_order(queries, order_buf, exec);
-  out.resize(queries.size());
-  mm::parallel_for(tbb::blocked_range<size_t>(0, order.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
-    loc.locate_block(queries.data(), order.data() + r.begin(), r.size(), out.data());
+  with_threads(exec, [&] {  // one arena for the check, the order and the loop
+    if (const size_t i = first_bad_query(queries, exec); i < queries.size())
+      throw Error("locate: query " + std::to_string(i) + " is zero or not finite");
+    if (exec.serial) {
+      locate_serial(loc, queries, out);
+      return;
+    }
+    thread_local std::vector<uint32_t> order_buf;  // reused across calls: fresh pages cost more than the sort
+    const std::vector<uint32_t>& order = order_buf;   // the caller's buffer, also inside the loop body
+    coherent_order(queries, order_buf, exec);
+    out.resize(queries.size());
+    mm::parallel_for(tbb::blocked_range<size_t>(0, order.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
+      loc.locate_block(queries.data(), order.data() + r.begin(), r.size(), out.data());
+    });
   });
 }
 

@@ -27,7 +27,7 @@ SphereLocator::SphereLocator(const std::vector<Vec3>& S, const std::vector<Tri>&
   for (size_t h = 0; h < he.twin.size(); ++h)
     if (he.twin[h] < 0)
       throw Error("SphereLocator: the mesh is open (edge of face " + std::to_string(h / 3) + ")");
-  const SphereValidity valid = validate_sphere_embedding(S_, F_);
+  const SphereValidity valid = validate_sphere_embedding(S_, F_, Exec{true, 0});  // a precondition: serial
   if (!valid.ok()) throw Error("SphereLocator: invalid spherical embedding: " + valid.summary());
   twin_ = he.twin;
 

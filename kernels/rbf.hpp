@@ -70,8 +70,8 @@ inline Vec3 rbf_eval(const RbfField& f, const Vec3& p) {
 // max_j |out[j] - in[j]|.
 double rbf_displace_range(const RbfField& f, const Vec3* in, Vec3* out, size_t lo, size_t hi);
 
-// The whole array, serial or TBB by exec.serial (bitwise the same; the thread count is the caller's
-// tbb::global_control, e.g. the CLI's ThreadScope). out must not alias in; resized to in.size().
+// The whole array, serial or TBB with exec's thread count (bitwise the same). out must not alias in;
+// resized to in.size().
 // Returns the largest vertex displacement (chord length).
 double rbf_displace(const RbfField& f, const std::vector<Vec3>& in, std::vector<Vec3>& out, const Exec& exec);
 

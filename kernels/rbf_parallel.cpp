@@ -15,7 +15,7 @@ double rbf_displace(const RbfField& f, const std::vector<Vec3>& in, std::vector<
   out.resize(in.size());
   if (exec.serial) return rbf_displace_range(f, in.data(), out.data(), 0, in.size());
   return mm::parallel_reduce(
-      tbb::blocked_range<size_t>(0, in.size(), 4096), 0.0,
+      exec, tbb::blocked_range<size_t>(0, in.size(), 4096), 0.0,
       [&](const tbb::blocked_range<size_t>& r, double m) {
         return std::max(m, rbf_displace_range(f, in.data(), out.data(), r.begin(), r.end()));
       },

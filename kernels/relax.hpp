@@ -28,10 +28,16 @@ struct RelaxGraph {
 // give the same result either way).
 template <class Body>
 void for_each_color_class(const RelaxGraph& g, const Exec& exec, Body&& body) {
-  for (size_t c = 0; c + 1 < g.class_offset.size(); ++c) {
-    const int32_t lo = g.class_offset[c], hi = g.class_offset[c + 1];
-    mm::for_range(exec.serial, lo, hi, 64, body);
-  }
+  auto classes = [&] {
+    for (size_t c = 0; c + 1 < g.class_offset.size(); ++c) {
+      const int32_t lo = g.class_offset[c], hi = g.class_offset[c + 1];
+      mm::for_range(exec, lo, hi, 64, body);
+    }
+  };
+  if (exec.serial)
+    classes();
+  else
+    with_threads(exec, classes);  // one arena for all the classes
 }
 
 // Colours the rows greedily in row order (smallest colour unused by already coloured neighbours).

@@ -83,7 +83,7 @@ TEST(Manifest, ShardsPartitionIt) {
 TEST(Batch, IsolatesFailuresAndMatchesMorph) {
   const fs::path d = test::temp_dir("batch");
   const fs::path m = write_manifest(d);
-  const nlohmann::json s = run_batch(m.string(), d / "out", quick());
+  const nlohmann::json s = run_batch(m.string(), d / "out", quick(), Exec{});
   EXPECT_EQ(s["totals"]["ok"], 2);
   EXPECT_EQ(s["totals"]["failed"], 1);
   EXPECT_EQ(s["pairs"][1]["status"], "failed");
@@ -93,7 +93,7 @@ TEST(Batch, IsolatesFailuresAndMatchesMorph) {
   // The batch's output equals metamorph morph's on the same pair.
   MorphOptions mo = quick().morph;
   mo.frames = 3;
-  morph_files("gen:icosphere:2", "gen:plate:4", mo, d / "single");
+  morph_files("gen:icosphere:2", "gen:plate:4", mo, Exec{}, d / "single");
   for (const char* f : {"meta_source.obj", "meta_target.obj", "frames/frame_0002.obj"})
     EXPECT_EQ(slurp(d / "out" / "sphere-plate" / f), slurp(d / "single" / f)) << f;
 }
@@ -101,12 +101,12 @@ TEST(Batch, IsolatesFailuresAndMatchesMorph) {
 TEST(Batch, ResumeSkipsCompletePairs) {
   const fs::path d = test::temp_dir("resume");
   const fs::path m = write_manifest(d);
-  run_batch(m.string(), d / "out", quick());
+  run_batch(m.string(), d / "out", quick(), Exec{});
   const auto stamp = fs::last_write_time(d / "out" / "sphere-plate" / "report.json");
   fs::remove_all(d / "out" / "plate-sphere");  // as if the batch had been killed before this pair
   BatchOptions o = quick();
   o.resume = true;
-  const nlohmann::json s = run_batch(m.string(), d / "out", o);
+  const nlohmann::json s = run_batch(m.string(), d / "out", o, Exec{});
   EXPECT_EQ(s["pairs"][0]["status"], "complete (resumed)");
   EXPECT_EQ(s["pairs"][2]["status"], "ok");
   EXPECT_EQ(fs::last_write_time(d / "out" / "sphere-plate" / "report.json"), stamp);
@@ -117,7 +117,7 @@ TEST(Batch, StopFlagInterruptsCleanly) {
   const fs::path d = test::temp_dir("stop");
   const fs::path m = write_manifest(d);
   batch_stop_flag() = true;
-  const nlohmann::json s = run_batch(m.string(), d / "out", quick());
+  const nlohmann::json s = run_batch(m.string(), d / "out", quick(), Exec{});
   batch_stop_flag() = false;
   EXPECT_EQ(s["totals"]["interrupted"], 3);
   EXPECT_FALSE(fs::exists(d / "out" / "sphere-plate"));
@@ -129,9 +129,9 @@ TEST(Batch, MergeJoinsShards) {
   BatchOptions o = quick();
   o.shard_n = 2;
   o.shard_k = 1;
-  run_batch(m.string(), d / "s1", o);
+  run_batch(m.string(), d / "s1", o, Exec{});
   o.shard_k = 2;
-  run_batch(m.string(), d / "s2", o);
+  run_batch(m.string(), d / "s2", o, Exec{});
   const nlohmann::json j = merge_batches({(d / "s1/batch.json").string(), (d / "s2/batch.json").string()});
   EXPECT_EQ(j["totals"]["pairs"], 3);
   EXPECT_EQ(j["totals"]["failed"], 1);

@@ -100,10 +100,10 @@ TEST(Hausdorff, DistanceToItselfIsZero) {
   const TriMesh m = bumpy_sphere(3, 1.0, Vec3(0.3, 0.2, 0.1), 0.1, 2);
   HausdorffOptions opt;
   opt.samples = 20000;
-  const HausdorffDistance h = hausdorff(m, m, opt);
+  const HausdorffDistance h = hausdorff(m, m, opt, Exec{});
   EXPECT_LE(h.max, 1e-14);
   EXPECT_EQ(h.a_to_b.points, opt.samples + m.num_vertices());
-  EXPECT_EQ(hausdorff_one_sided(m, m, opt).max, h.a_to_b.max);
+  EXPECT_EQ(hausdorff_one_sided(m, m, opt, Exec{}).max, h.a_to_b.max);
 }
 
 TEST(Hausdorff, VerticesLeftOutOnEitherSide) {
@@ -112,9 +112,9 @@ TEST(Hausdorff, VerticesLeftOutOnEitherSide) {
   B.V[7] *= 1.5;  // a spike on B: its tip is a vertex of B, where b_to_a peaks
   HausdorffOptions opt;
   opt.samples = 5000;
-  const HausdorffDistance all = hausdorff(A, B, opt);
+  const HausdorffDistance all = hausdorff(A, B, opt, Exec{});
   opt.b_on_a = true;  // not true of this B: only what the flag changes is tested
-  const HausdorffDistance some = hausdorff(A, B, opt);
+  const HausdorffDistance some = hausdorff(A, B, opt, Exec{});
   EXPECT_EQ(some.a_to_b.points, opt.samples + A.num_vertices());
   EXPECT_EQ(some.b_to_a.points, opt.samples);
   EXPECT_EQ(some.a_to_b.max, all.a_to_b.max);
@@ -132,12 +132,12 @@ TEST(Hausdorff, CubeMovedAlongANormalIsTheShift) {
   for (Vec3& p : B.V) p[0] += delta;
   HausdorffOptions opt;
   opt.samples = 5000;
-  const HausdorffDistance h = hausdorff(A, B, opt);
+  const HausdorffDistance h = hausdorff(A, B, opt, Exec{});
   EXPECT_NEAR(h.a_to_b.max, delta, 1e-15);
   EXPECT_NEAR(h.b_to_a.max, delta, 1e-15);
   EXPECT_GT(h.mean, 0.0);
   EXPECT_LT(h.mean, delta);
-  EXPECT_NEAR(hausdorff_relative(A, B, opt), delta / std::sqrt(12.0), 1e-15);
+  EXPECT_NEAR(hausdorff_relative(A, B, opt, Exec{}), delta / std::sqrt(12.0), 1e-15);
 }
 
 TEST(Hausdorff, NeverExceedsATranslation) {
@@ -147,7 +147,7 @@ TEST(Hausdorff, NeverExceedsATranslation) {
   for (Vec3& p : B.V) p += t;
   HausdorffOptions opt;
   opt.samples = 20000;
-  const HausdorffDistance h = hausdorff(A, B, opt);
+  const HausdorffDistance h = hausdorff(A, B, opt, Exec{});
   EXPECT_LE(h.max, t.norm() * (1 + 1e-12));
   EXPECT_GT(h.max, 0.3 * t.norm());  // a bumpy surface cannot absorb the shift everywhere
 }
@@ -175,17 +175,17 @@ TEST(Hausdorff, RelativeIsScaleInvariant) {
   TriMesh B = bumpy_sphere(2, 1.0, Vec3(0.5, 0, 0), 0.05, 10);
   HausdorffOptions opt;
   opt.samples = 10000;
-  const double r1 = hausdorff_relative(A, B, opt);
+  const double r1 = hausdorff_relative(A, B, opt, Exec{});
   for (Vec3& p : A.V) p *= 8.0;
   for (Vec3& p : B.V) p *= 8.0;
-  EXPECT_DOUBLE_EQ(hausdorff_relative(A, B, opt), r1);
+  EXPECT_DOUBLE_EQ(hausdorff_relative(A, B, opt, Exec{}), r1);
   EXPECT_GT(r1, 0.0);
 }
 
 TEST(Hausdorff, RejectsBadInput) {
   TriMesh A = mm::test::cube(), empty;
-  EXPECT_THROW(hausdorff(A, empty), Error);
+  EXPECT_THROW(hausdorff(A, empty, HausdorffOptions{}, Exec{}), Error);
   TriMesh bad = A;
   bad.F[3][1] = 8;
-  EXPECT_THROW(hausdorff(A, bad), Error);
+  EXPECT_THROW(hausdorff(A, bad, HausdorffOptions{}, Exec{}), Error);
 }

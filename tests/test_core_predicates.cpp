@@ -57,7 +57,7 @@ TEST(SphereEmbedding, OctahedronIsValid) {
   std::vector<Vec3> S;
   std::vector<Tri> F;
   octahedron(S, F);
-  const SphereValidity v = validate_sphere_embedding(S, F);
+  const SphereValidity v = validate_sphere_embedding(S, F, Exec{});
   EXPECT_TRUE(v.ok()) << v.summary();
   EXPECT_NEAR(v.degree, 1.0, 1e-12);
 }
@@ -67,7 +67,7 @@ TEST(SphereEmbedding, OneFlippedFaceFails) {
   std::vector<Tri> F;
   octahedron(S, F);
   std::swap(F[3][0], F[3][1]);
-  const SphereValidity v = validate_sphere_embedding(S, F);
+  const SphereValidity v = validate_sphere_embedding(S, F, Exec{});
   EXPECT_FALSE(v.ok());
   EXPECT_EQ(v.flipped, 1);
   EXPECT_EQ(v.first_bad_face, 3);

@@ -2,7 +2,6 @@
 // source vertex per face, target positions on the target surface, source positions near the source,
 // determinism for any thread count, the depth cap, and the input errors.
 #include <gtest/gtest.h>
-#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cstring>
@@ -75,13 +74,13 @@ void check_metamesh(const Case& c, const Metamesh& M) {
   EXPECT_EQ(M.report.source_vertices, c.src.mesh.num_vertices());
   EXPECT_EQ(M.report.target_vertices, c.tgt.mesh.num_vertices());
   expect_closed_genus0(M.F, nv);
-  const SphereValidity valid = validate_sphere_embedding(M.S, M.F);
+  const SphereValidity valid = validate_sphere_embedding(M.S, M.F, Exec{});
   EXPECT_TRUE(valid.ok()) << valid.summary();
 
   // At most one source vertex per face (the locator's own tie rule decides points on edges).
   const SphereLocator meta_locator(M.S, M.F);
   std::vector<Location> where;
-  locate(meta_locator, c.src.S, where);
+  locate(meta_locator, c.src.S, where, Exec{});
   std::vector<int32_t> count(M.F.size(), 0);
   for (const Location& l : where) ++count[l.face];
   EXPECT_LE(*std::max_element(count.begin(), count.end()), 1);
@@ -96,7 +95,7 @@ void check_metamesh(const Case& c, const Metamesh& M) {
   }
   const double diag_t = bbox_diagonal(c.tgt.mesh.V);
   const SphereLocator tgt_locator(c.tgt.S, c.tgt.mesh.F);
-  locate(tgt_locator, M.S, where);
+  locate(tgt_locator, M.S, where, Exec{});
   double worst_dist = 0.0, worst_b = 0.0;
   for (int32_t v = 0; v < nv; ++v) {
     const Tri& t = c.tgt.mesh.F[where[v].face];
@@ -112,7 +111,7 @@ void check_metamesh(const Case& c, const Metamesh& M) {
   const TriMesh meta1{M.target_pos, M.F};
   HausdorffOptions hopt;
   hopt.samples = 20000;
-  EXPECT_LT(hausdorff_relative(meta1, c.tgt.mesh, hopt), 1e-6);
+  EXPECT_LT(hausdorff_relative(meta1, c.tgt.mesh, hopt, Exec{}), 1e-6);
   const MeshStats s1 = analyze_mesh(meta1);
   EXPECT_TRUE(s1.closed_manifold);
   EXPECT_EQ(s1.genus, 0);
@@ -122,16 +121,16 @@ void check_metamesh(const Case& c, const Metamesh& M) {
   // At t = 0 the metamesh approximates the source: each source vertex, carried through the metamesh's
   // sphere onto the metamesh at t = 0, lands close to where it is on the source.
   const TriMesh meta0{M.source_pos, M.F};
-  const std::vector<Vec3> back = map_to_surface(c.src.S, meta_locator, meta0);
+  const std::vector<Vec3> back = map_to_surface(c.src.S, meta_locator, meta0, Exec{});
   double worst = 0.0;
   for (size_t i = 0; i < back.size(); ++i) worst = std::max(worst, (back[i] - c.src.mesh.V[i]).norm());
   EXPECT_LT(worst, 0.02 * diag_s);
   const MeshStats s0 = analyze_mesh(meta0);
   EXPECT_EQ(s0.genus, 0);
   EXPECT_EQ(s0.degenerate_faces, 0);
-  EXPECT_LT(hausdorff_relative(meta0, c.src.mesh, hopt), 0.02);
+  EXPECT_LT(hausdorff_relative(meta0, c.src.mesh, hopt, Exec{}), 0.02);
   // Every metamesh vertex lies on the source surface (eq. 6 interpolates inside a source face).
-  locate(SphereLocator(c.src.S, c.src.mesh.F), M.S, where);
+  locate(SphereLocator(c.src.S, c.src.mesh.F), M.S, where, Exec{});
   double off = 0.0;
   for (int32_t v = 0; v < nv; ++v) {
     const Tri& t = c.src.mesh.F[where[v].face];
@@ -143,7 +142,7 @@ void check_metamesh(const Case& c, const Metamesh& M) {
   std::printf("metamesh: N_S %d + N_T %d = %d, N_V %d, N_F %zu, depth %d, worst source error %.3g diag, "
               "Hausdorff t=0 vs source %.3g, t=1 vs target %.3g\n",
               c.src.mesh.num_vertices(), nt, c.src.mesh.num_vertices() + nt, nv, M.F.size(), M.report.depth,
-              worst / diag_s, hausdorff_relative(meta0, c.src.mesh, hopt), hausdorff_relative(meta1, c.tgt.mesh, hopt));
+              worst / diag_s, hausdorff_relative(meta0, c.src.mesh, hopt, Exec{}), hausdorff_relative(meta1, c.tgt.mesh, hopt, Exec{}));
 }
 
 template <class T>
@@ -155,7 +154,7 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 
 TEST(Metamesh, FineSourceCoarseTarget) {
   const Case c = make_case(0, 4, 2, 1, 3, 1);  // bumpy icosphere (2562 v) onto an octahedral ellipsoid (258 v)
-  const Metamesh M = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S);
+  const Metamesh M = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, MetameshOptions{}, Exec{});
   check_metamesh(c, M);
   EXPECT_GT(M.report.depth, 1);
   EXPECT_GT(M.report.green_splits, 0);
@@ -163,29 +162,24 @@ TEST(Metamesh, FineSourceCoarseTarget) {
 
 TEST(Metamesh, CoarseSourceFineTarget) {
   const Case c = make_case(1, 3, 1, 0, 4, 2);
-  check_metamesh(c, build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S));
+  check_metamesh(c, build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, MetameshOptions{}, Exec{}));
 }
 
 TEST(Metamesh, SimilarSizes) {
   const Case c = make_case(0, 4, 0, 1, 5, 2);  // 2562 v vs 4098 v
-  check_metamesh(c, build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S));
+  check_metamesh(c, build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, MetameshOptions{}, Exec{}));
 }
 
 TEST(Metamesh, DeterministicForAnyThreadCount) {
   const Case c = make_case(0, 5, 2, 1, 5, 1);
-  MetameshOptions serial, parallel;
-  serial.exec.serial = true;
-  const Metamesh a = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, serial);
-  const Metamesh b = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, parallel);
+  const MetameshOptions opt;
+  const Metamesh a = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, opt, Exec{true, 0});
+  const Metamesh b = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, opt, Exec{false, 2});
   EXPECT_TRUE(same_bits(a.F, b.F));
   EXPECT_TRUE(same_bits(a.S, b.S));
   EXPECT_TRUE(same_bits(a.source_pos, b.source_pos));
   EXPECT_TRUE(same_bits(a.target_pos, b.target_pos));
-  Metamesh one;
-  {
-    const tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
-    one = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, parallel);
-  }
+  const Metamesh one = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, opt, Exec{false, 1});
   EXPECT_TRUE(same_bits(one.F, b.F));
   EXPECT_TRUE(same_bits(one.source_pos, b.source_pos));
 }
@@ -199,8 +193,8 @@ TEST(Metamesh, SourceToleranceBoundsTheFaceErrors) {
   paper.source_tolerance = 0.0;
   refined.source_tolerance = 0.001;
   refined.error_rounds = 20;
-  const Metamesh a = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, paper);
-  const Metamesh b = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, refined);
+  const Metamesh a = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, paper, Exec{});
+  const Metamesh b = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, refined, Exec{});
   check_metamesh(c, b);
   EXPECT_EQ(a.report.error_rounds, 0);
   EXPECT_GT(b.report.error_rounds, 0);
@@ -208,8 +202,8 @@ TEST(Metamesh, SourceToleranceBoundsTheFaceErrors) {
   EXPECT_LE(b.report.max_face_error, 0.001);
   HausdorffOptions h;
   h.samples = 20000;
-  const double ha = hausdorff_relative(c.src.mesh, TriMesh{a.source_pos, a.F}, h);
-  const double hb = hausdorff_relative(c.src.mesh, TriMesh{b.source_pos, b.F}, h);
+  const double ha = hausdorff_relative(c.src.mesh, TriMesh{a.source_pos, a.F}, h, Exec{});
+  const double hb = hausdorff_relative(c.src.mesh, TriMesh{b.source_pos, b.F}, h, Exec{});
   std::printf("paper metamesh %.4g, with the tolerance %.4g (N_V %zu -> %zu)\n", ha, hb, a.S.size(), b.S.size());
   EXPECT_LT(hb, 0.5 * ha);
   EXPECT_LT(hb, 0.002);
@@ -219,11 +213,11 @@ TEST(Metamesh, DepthCapLeavesAValidMesh) {
   const Case c = make_case(0, 5, 0, 1, 2, 0);  // 10242 source vertices in 128 target faces
   MetameshOptions opt;
   opt.max_depth = 2;
-  const Metamesh M = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, opt);
+  const Metamesh M = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, opt, Exec{});
   EXPECT_EQ(M.report.depth, 2);
   EXPECT_GT(M.report.faces_over, 0);
   expect_closed_genus0(M.F, static_cast<int32_t>(M.S.size()));
-  EXPECT_TRUE(validate_sphere_embedding(M.S, M.F).ok());
+  EXPECT_TRUE(validate_sphere_embedding(M.S, M.F, Exec{}).ok());
 }
 
 TEST(Metamesh, CoincidentPointsTerminate) {
@@ -237,7 +231,7 @@ TEST(Metamesh, CoincidentPointsTerminate) {
   std::vector<Tri> F = tgt.mesh.F;
   std::vector<int32_t> twin = build_halfedges(F, static_cast<int32_t>(S.size())).twin;
   std::vector<Location> where;
-  locate(SphereLocator(S, F), P, where);
+  locate(SphereLocator(S, F), P, where, Exec{});
   std::vector<int32_t> loc;
   for (const Location& l : where) loc.push_back(l.face);
   const RefineStats st = refine_to_separate(S, T, F, twin, P, loc, 60, Exec{});
@@ -246,7 +240,7 @@ TEST(Metamesh, CoincidentPointsTerminate) {
               static_cast<long long>(st.refused_splits), static_cast<long long>(st.faces_over));
   EXPECT_TRUE(st.refused_splits > 0 || st.levels == 60);
   expect_closed_genus0(F, static_cast<int32_t>(S.size()));
-  EXPECT_TRUE(validate_sphere_embedding(S, F).ok()) << validate_sphere_embedding(S, F).summary();
+  EXPECT_TRUE(validate_sphere_embedding(S, F, Exec{}).ok()) << validate_sphere_embedding(S, F, Exec{}).summary();
   const std::vector<int32_t> twin_again = build_halfedges(F, static_cast<int32_t>(S.size())).twin;
   EXPECT_EQ(twin, twin_again);
   auto contains = [&](int32_t f, const Vec3& q) {
@@ -259,7 +253,7 @@ TEST(Metamesh, CoincidentPointsTerminate) {
   // arbitrary, the exact walk must still find the lowest containing face.
   std::vector<Vec3> Q = P;
   Q.insert(Q.end(), S.begin(), S.end());
-  locate(SphereLocator(S, F), Q, where);
+  locate(SphereLocator(S, F), Q, where, Exec{});
   for (size_t i = 0; i < Q.size(); ++i) {
     int32_t lowest = 0;
     while (!contains(lowest, Q[i])) ++lowest;
@@ -271,7 +265,7 @@ TEST(Metamesh, RejectsBadInputs) {
   const Case c = make_case(0, 2, 0, 1, 2, 0);
   std::vector<Vec3> short_S(c.src.S.begin(), c.src.S.end() - 1);
   try {
-    build_metamesh(c.src.mesh, short_S, c.tgt.mesh, c.tgt.S);
+    build_metamesh(c.src.mesh, short_S, c.tgt.mesh, c.tgt.S, MetameshOptions{}, Exec{});
     FAIL() << "size mismatch accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("source"), std::string::npos) << e.what();
@@ -279,7 +273,7 @@ TEST(Metamesh, RejectsBadInputs) {
   std::vector<Vec3> bad = c.tgt.S;
   bad[0] = -bad[0];
   try {
-    build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, bad);
+    build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, bad, MetameshOptions{}, Exec{});
     FAIL() << "invalid target embedding accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("invalid spherical embedding"), std::string::npos) << e.what();
@@ -296,8 +290,8 @@ TEST(Metamesh, SharedModelSphereObj) {
   Vec3 lo = uv.mesh.V[0], hi = uv.mesh.V[0];
   for (const Vec3& p : uv.mesh.V) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   for (const Vec3& p : uv.mesh.V) uv.S.push_back(snap_to_sphere(p - 0.5 * (lo + hi)));
-  if (!validate_sphere_embedding(uv.S, uv.mesh.F).ok()) GTEST_SKIP() << "sphere.obj is not star-shaped here";
+  if (!validate_sphere_embedding(uv.S, uv.mesh.F, Exec{}).ok()) GTEST_SKIP() << "sphere.obj is not star-shaped here";
   const fixtures::Input blob = fixtures::make_input(0, 4, 2, 55);
-  check_metamesh({blob, uv}, build_metamesh(blob.mesh, blob.S, uv.mesh, uv.S));
-  check_metamesh({uv, blob}, build_metamesh(uv.mesh, uv.S, blob.mesh, blob.S));
+  check_metamesh({blob, uv}, build_metamesh(blob.mesh, blob.S, uv.mesh, uv.S, MetameshOptions{}, Exec{}));
+  check_metamesh({uv, blob}, build_metamesh(uv.mesh, uv.S, blob.mesh, blob.S, MetameshOptions{}, Exec{}));
 }

@@ -50,7 +50,7 @@ TEST(Locate, RandomPointsLieInTheirFace) {
   const SphereLocator loc(in.S, in.mesh.F);
   const std::vector<Vec3> Q = fixtures::random_directions(20000, 5);
   std::vector<Location> out;
-  locate(loc, Q, out);
+  locate(loc, Q, out, Exec{});
   ASSERT_EQ(out.size(), Q.size());
   for (size_t i = 0; i < Q.size(); ++i) {
     ASSERT_GE(out[i].face, 0);
@@ -64,7 +64,7 @@ TEST(Locate, VerticesGoToTheirLowestFace) {
   const fixtures::Input in = fixtures::make_input(1, 4, 0, 3);
   const SphereLocator loc(in.S, in.mesh.F);
   std::vector<Location> out;
-  locate(loc, in.S, out);
+  locate(loc, in.S, out, Exec{});
   for (size_t v = 0; v < in.S.size(); ++v) {
     int32_t lowest = -1;
     for (int32_t f = 0; f < in.mesh.num_faces() && lowest < 0; ++f)
@@ -89,7 +89,7 @@ TEST(Locate, PointsExactlyOnEdges) {
   // and points on random edges, a + b (on the edge up to rounding: the tie rule must still hold)
   for (size_t f = 0; f < m.F.size(); f += 7) Q.push_back(m.V[m.F[f][0]] + m.V[m.F[f][1]]);
   std::vector<Location> out;
-  locate(loc, Q, out);
+  locate(loc, Q, out, Exec{});
   int on_edge = 0;
   for (size_t i = 0; i < Q.size(); ++i) {
     ASSERT_EQ(out[i].face, brute_lowest(m.V, m.F, Q[i])) << "query " << i;
@@ -146,7 +146,7 @@ TEST(Locate, RejectsBadInputs) {
   EXPECT_THROW(SphereLocator(S, m.F), Error);
   const SphereLocator loc(m.V, m.F);
   std::vector<Location> out;
-  EXPECT_THROW(locate(loc, {Vec3(0, 0, 0)}, out), Error);
+  EXPECT_THROW(locate(loc, {Vec3(0, 0, 0)}, out, Exec{}), Error);
   std::vector<Vec3> Q = fixtures::random_directions(200000, 5);
   Q[150000] = Vec3(0, std::nan(""), 1);  // past the first parallel chunk; both paths name it
   for (bool serial : {true, false}) {

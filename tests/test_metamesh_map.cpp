@@ -12,7 +12,7 @@ using namespace mm;
 
 TEST(MapToSurface, VerticesMapOntoThemselves) {
   const fixtures::Input in = fixtures::make_input(0, 4, 2, 8);
-  const std::vector<Vec3> P = map_to_surface(in.S, in.S, in.mesh);
+  const std::vector<Vec3> P = map_to_surface(in.S, in.S, in.mesh, Exec{});
   ASSERT_EQ(P.size(), in.mesh.V.size());
   for (size_t v = 0; v < P.size(); ++v) ASSERT_EQ(P[v], in.mesh.V[v]) << "vertex " << v;
 }
@@ -23,7 +23,7 @@ TEST(MapToSurface, PointsLandOnTheirFace) {
   const fixtures::Input in = fixtures::make_input(1, 4, 0, 9);  // a polyhedral sphere: V = S
   const std::vector<Vec3> Q = fixtures::random_directions(20000, 4);
   const SphereLocator loc(in.S, in.mesh.F);
-  const std::vector<Vec3> P = map_to_surface(Q, loc, in.mesh);
+  const std::vector<Vec3> P = map_to_surface(Q, loc, in.mesh, Exec{});
   for (size_t i = 0; i < Q.size(); ++i) {
     EXPECT_LT((P[i].normalized() - Q[i]).norm(), 1e-12);  // the chord triangle point along the ray
     EXPECT_LE(P[i].norm(), 1.0 + 1e-15);
@@ -43,7 +43,7 @@ TEST(MapToSurface, RejectsMismatchedSizes) {
   const fixtures::Input in = fixtures::make_input(0, 2, 0, 1);
   std::vector<Vec3> S(in.S.begin(), in.S.end() - 1);
   try {
-    map_to_surface(in.S, S, in.mesh);
+    map_to_surface(in.S, S, in.mesh, Exec{});
     FAIL() << "accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("161 sphere positions for a mesh of 162 vertices"), std::string::npos)
@@ -51,5 +51,5 @@ TEST(MapToSurface, RejectsMismatchedSizes) {
   }
   const fixtures::Input other = fixtures::make_input(1, 2, 0, 1);
   const SphereLocator loc(other.S, other.mesh.F);
-  EXPECT_THROW(map_to_surface(in.S, loc, in.mesh), Error);
+  EXPECT_THROW(map_to_surface(in.S, loc, in.mesh, Exec{}), Error);
 }

@@ -1,12 +1,14 @@
 // The complete morph (paper 3.1-3.6) on generated inputs: output folder contents, exactness at t = 1,
-// approximation at t = 0, feature coincidence, topology modes, atomic output, determinism.
+// approximation at t = 0, feature coincidence, topology modes, atomic output, determinism, and the
+// serial-vs-parallel comparison.
 #include <gtest/gtest.h>
 
-#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include "engine/check/hausdorff.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
+#include "engine/morph/compare.hpp"
 #include "engine/morph/morph.hpp"
 #include "tests/morph_fixtures.hpp"
 
@@ -39,7 +41,7 @@ struct Inputs {
 TEST(Morph, WritesAWholeMorph) {
   Inputs in;
   const fs::path out = in.dir / "out";
-  const nlohmann::json r = morph_files(in.source, in.target, small_options(), out);
+  const nlohmann::json r = morph_files(in.source, in.target, small_options(), Exec{}, out);
   for (const char* f : {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj", "report.json"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
   for (int i = 0; i < 5; ++i) {
@@ -62,14 +64,14 @@ TEST(Morph, WritesAWholeMorph) {
     }
   HausdorffOptions h;
   h.samples = 20000;
-  EXPECT_LT(hausdorff_relative(tgt, m1, h), 1e-6);  // t = 1 is the target surface
+  EXPECT_LT(hausdorff_relative(tgt, m1, h, Exec{}), 1e-6);  // t = 1 is the target surface
   // t = 0 approximates the source: the pseudo-metamesh resamples it at the density of the coarse target
   // (~340 vertices here), so the bound is loose; the shared-pair tier asks 1% at real resolutions.
-  EXPECT_LT(hausdorff_relative(src, m0, h), 0.1);
+  EXPECT_LT(hausdorff_relative(src, m0, h, Exec{}), 0.1);
   // The sphere outputs keep the inputs' own vertex order and faces.
   const TriMesh s0 = read_mesh((out / "sphere_source.obj").string());
   EXPECT_EQ(s0.F, src.F);
-  EXPECT_TRUE(validate_sphere_embedding(s0.V, s0.F).ok());
+  EXPECT_TRUE(validate_sphere_embedding(s0.V, s0.F, Exec{}).ok());
   EXPECT_GE(r["morph"]["vertices"].get<int64_t>(), tgt.num_vertices());
 }
 
@@ -83,7 +85,7 @@ TEST(Morph, FeaturesCoincideAfterTheWarp) {
   MorphOptions o = small_options();
   o.features = feats.string();
   o.frames = 0;
-  const MorphComputation c = compute_morph(in.source, in.target, o);
+  const MorphComputation c = compute_morph(in.source, in.target, o, Exec{});
   ASSERT_EQ(c.pairs.size(), 3u);
   for (const FeaturePair& p : c.pairs) EXPECT_LE((c.src.sphere.S[p.source] - c.tgt.sphere.S[p.target]).norm(), 1e-9);
   EXPECT_TRUE(c.warped_src.ok()) << c.warped_src.summary();
@@ -94,14 +96,14 @@ TEST(Morph, SourceTopologyKeepsTheSourceMesh) {
   Inputs in;
   MorphOptions o = small_options();
   o.topology = Topology::Source;
-  const MorphComputation c = compute_morph(in.source, in.target, o);
+  const MorphComputation c = compute_morph(in.source, in.target, o, Exec{});
   const TriMesh src = read_mesh(in.source);
   EXPECT_EQ(c.start.V, src.V);
   EXPECT_EQ(c.start.F, src.F);
   HausdorffOptions h;
   h.samples = 0;
   // Every mapped vertex lies on the target surface.
-  EXPECT_LT(hausdorff_one_sided(TriMesh{c.end, c.start.F}, make_shape("u-capsule", 10), h).max, 1e-9);
+  EXPECT_LT(hausdorff_one_sided(TriMesh{c.end, c.start.F}, make_shape("u-capsule", 10), h, Exec{}).max, 1e-9);
 }
 
 TEST(Morph, FailedRunLeavesNothing) {
@@ -109,7 +111,7 @@ TEST(Morph, FailedRunLeavesNothing) {
   const fs::path bad = in.dir / "open.obj";
   test::write_open_mesh(bad);
   const fs::path out = in.dir / "never";
-  EXPECT_THROW(morph_files(in.source, bad.string(), small_options(), out), InputError);
+  EXPECT_THROW(morph_files(in.source, bad.string(), small_options(), Exec{}, out), InputError);
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(in.dir))
     EXPECT_EQ(e.path().filename().string().find(".never.tmp"), std::string::npos) << e.path();
@@ -121,10 +123,8 @@ TEST(Morph, TwoBadInputsNameTheSourceOnBothPaths) {
   test::write_open_mesh(bad_source);
   test::write_open_mesh(bad_target);
   for (bool serial : {true, false}) {
-    MorphOptions o = small_options();
-    o.exec = Exec{serial, 0};
     try {
-      compute_morph(bad_source.string(), bad_target.string(), o);
+      compute_morph(bad_source.string(), bad_target.string(), small_options(), Exec{serial, 0});
       FAIL() << "open inputs accepted";
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("open_source.obj"), std::string::npos) << e.what();
@@ -134,26 +134,44 @@ TEST(Morph, TwoBadInputsNameTheSourceOnBothPaths) {
 
 TEST(Morph, ParallelResultDoesNotDependOnThreadCount) {
   Inputs in;
-  MorphOptions o = small_options();
-  o.exec = Exec{false, 0};
-  MorphComputation a, b;
-  {
-    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    a = compute_morph(in.source, in.target, o);
-  }
-  b = compute_morph(in.source, in.target, o);
+  const MorphComputation a = compute_morph(in.source, in.target, small_options(), Exec{false, 1});
+  const MorphComputation b = compute_morph(in.source, in.target, small_options(), Exec{false, 2});
   EXPECT_EQ(a.start.F, b.start.F);
   EXPECT_EQ(a.start.V, b.start.V);
   EXPECT_EQ(a.end, b.end);
   EXPECT_EQ(a.src.sphere.S, b.src.sphere.S);
+  EXPECT_EQ(a.tgt.sphere.S, b.tgt.sphere.S);
 }
 
 TEST(Morph, SerialPathGivesAValidMorphToo) {
   Inputs in;
-  MorphOptions o = small_options();
-  o.exec = Exec{true, 0};
-  const MorphComputation c = compute_morph(in.source, in.target, o);
+  const MorphComputation c = compute_morph(in.source, in.target, small_options(), Exec{true, 0});
   EXPECT_TRUE(c.warped_src.ok());
   EXPECT_TRUE(c.warped_tgt.ok());
   EXPECT_GT(c.start.num_faces(), 0);
+}
+
+// The policy reaches every stage: a serial morph (flattening included) starts no parallel region, and a
+// parallel one does (so the count can tell).
+TEST(Morph, SerialRunStartsNoParallelRegion) {
+  Inputs in;
+  const int64_t before = parallel_regions().load();
+  compute_morph(in.source, in.target, small_options(), Exec{true, 0});
+  EXPECT_EQ(parallel_regions().load(), before);
+  compute_morph(in.source, in.target, small_options(), Exec{false, 2});
+  EXPECT_GT(parallel_regions().load(), before);
+}
+
+// `metamorph compare`: its serial run reaches the serial flattening (a different move order, so a different
+// move count on these inputs), and its parallel runs agree bit for bit.
+TEST(Compare, SerialRunUsesTheSerialFlatteningAndParallelRunsAgree) {
+  Inputs in;
+  const CompareResult r = compare_paths(in.source, in.target, small_options(), 2);
+  ASSERT_EQ(r.runs.size(), 3u);
+  const RunSummary &serial = r.runs[0], &one = r.runs[1], &two = r.runs[2];
+  EXPECT_NE(serial.target_flatten_moves, one.target_flatten_moves);  // the capsule needs moves; the blob none
+  EXPECT_EQ(one.source_flatten_moves, two.source_flatten_moves);
+  EXPECT_EQ(one.target_flatten_moves, two.target_flatten_moves);
+  EXPECT_TRUE(r.thread_invariant);
+  EXPECT_TRUE(r.all_valid);
 }

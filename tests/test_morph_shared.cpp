@@ -35,7 +35,7 @@ void check_pair(const std::string& pair, bool reverse) {
     opt.features = rev.string();
   }
   SCOPED_TRACE(source + " -> " + target);
-  const MorphComputation c = compute_morph(source, target, opt);
+  const MorphComputation c = compute_morph(source, target, opt, Exec{});
   EXPECT_TRUE(c.warped_src.ok()) << c.warped_src.summary();
   EXPECT_TRUE(c.warped_tgt.ok()) << c.warped_tgt.summary();
   EXPECT_LE(c.residual, 1e-9);
@@ -43,8 +43,8 @@ void check_pair(const std::string& pair, bool reverse) {
   EXPECT_TRUE(st.closed_manifold);
   EXPECT_EQ(st.genus, 0);
   const TriMesh src = read_mesh(source), tgt = read_mesh(target);
-  EXPECT_LT(hausdorff_relative(tgt, TriMesh{c.end, c.start.F}), 1e-6);
-  const double h0 = hausdorff_relative(src, c.start);
+  EXPECT_LT(hausdorff_relative(tgt, TriMesh{c.end, c.start.F}, HausdorffOptions{}, Exec{}), 1e-6);
+  const double h0 = hausdorff_relative(src, c.start, HausdorffOptions{}, Exec{});
   EXPECT_LE(h0, 0.01);
   std::printf("%s -> %s: metamesh %zu vertices, source Hausdorff %.4f of the diagonal\n", source.c_str(),
               target.c_str(), c.start.V.size(), h0);

@@ -63,7 +63,7 @@ TEST(SimplifyModels, HausdorffWithinCgalBound) {
     ASSERT_EQ(c.num_vertices(), q.vertices);
     const std::string what = std::string(q.model) + " " + std::to_string(q.vertices);
     expect_valid(c, what);
-    const double h = hausdorff_relative(m, c);
+    const double h = hausdorff_relative(m, c, HausdorffOptions{}, Exec{});
     std::printf("%s: Hausdorff %.3f%% of bbox diagonal = %.2fx CGAL's %.2f%%\n", what.c_str(), 100 * h,
                 h / q.cgal, 100 * q.cgal);
     EXPECT_LE(h, 1.25 * q.cgal) << what;
@@ -80,7 +80,7 @@ TEST(SimplifyModels, PaperRuleStopsOnEveryModel) {
     const TriMesh c = compact(s, to_input);
     expect_valid(c, name);
     std::printf("%-22s %6d V -> %5d V (%s, block MSE %.4f, Hausdorff %.2f%%)\n", name, m.num_vertices(),
-                s.vertices, to_string(s.stop), s.last_mse, 100 * hausdorff_relative(m, c));
+                s.vertices, to_string(s.stop), s.last_mse, 100 * hausdorff_relative(m, c, HausdorffOptions{}, Exec{}));
     EXPECT_LT(s.vertices, m.num_vertices()) << name;
     EXPECT_GE(s.vertices, 4) << name;
     if (s.stop == StopReason::ErrorThreshold) {

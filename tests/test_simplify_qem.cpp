@@ -215,5 +215,5 @@ TEST(Simplify, StaleQuadricCostsRegressionOnSpot) {
   std::vector<int32_t> to_input;
   const TriMesh c = compact(s, to_input);
   ASSERT_EQ(c.num_vertices(), 2500);
-  EXPECT_LT(hausdorff_relative(m, c), 0.001);
+  EXPECT_LT(hausdorff_relative(m, c, HausdorffOptions{}, Exec{}), 0.001);
 }

@@ -1,6 +1,5 @@
 // Paper 3.3.1-3.3.2: curvature of eq. (1), the flattening loop (serial and parallel), the projection test.
 #include <gtest/gtest.h>
-#include <tbb/global_control.h>
 
 #include <cmath>
 #include <numbers>
@@ -62,12 +61,6 @@ double max_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return d;
 }
 
-FlattenOptions serial_options() {
-  FlattenOptions o;
-  o.exec.serial = true;
-  return o;
-}
-
 }  // namespace
 
 TEST(FlattenCurvature, RegularIcosahedronAngleDefect) {
@@ -122,15 +115,14 @@ TEST(FlattenCurvature, SerialAndParallelRefreshAgreeBitwise) {
 TEST(FlattenProjection, AcceptsConvexRejectsU) {
   for (bool serial : {true, false}) {
     FlattenOptions o;
-    o.exec.serial = serial;
     o.max_iterations = 1;  // a single move at most: the answer is the projection test's
     std::vector<Vec3> S;
     FlattenReport rep;
-    EXPECT_TRUE(flatten_to_sphere(ellipsoid(3, 1.0, 0.6, 0.4), o, S, rep)) << rep.failure;
+    EXPECT_TRUE(flatten_to_sphere(ellipsoid(3, 1.0, 0.6, 0.4), o, Exec{serial, 0}, S, rep)) << rep.failure;
     EXPECT_EQ(rep.iterations, 0);
-    EXPECT_TRUE(validate_sphere_embedding(S, ellipsoid(3, 1.0, 0.6, 0.4).F).ok());
+    EXPECT_TRUE(validate_sphere_embedding(S, ellipsoid(3, 1.0, 0.6, 0.4).F, Exec{}).ok());
 
-    EXPECT_FALSE(flatten_to_sphere(u_shape(3), o, S, rep));
+    EXPECT_FALSE(flatten_to_sphere(u_shape(3), o, Exec{serial, 0}, S, rep));
     EXPECT_NE(rep.failure.find("not front-facing"), std::string::npos) << rep.failure;
   }
 }
@@ -151,11 +143,10 @@ TEST(Flatten, SmoothBlobsReachValidEmbedding) {  // star-shaped or nearly: few m
     for (bool serial : {true, false}) {
       const TriMesh m = blob(3, 0.45, seed);
       FlattenOptions o;
-      o.exec.serial = serial;
-      std::vector<Vec3> S;
+        std::vector<Vec3> S;
       FlattenReport rep;
-      ASSERT_TRUE(flatten_to_sphere(m, o, S, rep)) << "seed " << seed << ": " << rep.failure;
-      EXPECT_TRUE(validate_sphere_embedding(S, m.F).ok());
+      ASSERT_TRUE(flatten_to_sphere(m, o, Exec{serial, 0}, S, rep)) << "seed " << seed << ": " << rep.failure;
+      EXPECT_TRUE(validate_sphere_embedding(S, m.F, Exec{}).ok());
       EXPECT_EQ(S.size(), m.V.size());
     }
 }
@@ -164,18 +155,17 @@ TEST(Flatten, UShapeNeedsAndPassesPhaseTwo) {
   const TriMesh m = u_shape(3);
   for (bool serial : {true, false}) {
     FlattenOptions o;
-    o.exec.serial = serial;
     o.inflate = false;
     o.max_iterations = 20 * m.num_vertices();
     std::vector<Vec3> S;
     FlattenReport rep;
-    EXPECT_FALSE(flatten_to_sphere(m, o, S, rep));
+    EXPECT_FALSE(flatten_to_sphere(m, o, Exec{serial, 0}, S, rep));
     EXPECT_NE(rep.failure.find("not front-facing"), std::string::npos) << rep.failure;
     o.inflate = true;
     o.max_iterations = 0;
-    ASSERT_TRUE(flatten_to_sphere(m, o, S, rep)) << rep.failure;
+    ASSERT_TRUE(flatten_to_sphere(m, o, Exec{serial, 0}, S, rep)) << rep.failure;
     EXPECT_GT(rep.conformal_steps, 0);
-    EXPECT_TRUE(validate_sphere_embedding(S, m.F).ok());
+    EXPECT_TRUE(validate_sphere_embedding(S, m.F, Exec{}).ok());
   }
 }
 
@@ -185,7 +175,7 @@ TEST(Flatten, RejectsInsideOutMesh) {
   std::vector<Vec3> S;
   FlattenReport rep;
   try {
-    flatten_to_sphere(m, FlattenOptions{}, S, rep);
+    flatten_to_sphere(m, FlattenOptions{}, Exec{}, S, rep);
     FAIL() << "no exception";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("non-positive volume"), std::string::npos) << e.what();
@@ -198,11 +188,9 @@ TEST(Flatten, ParallelIsDeterministicAcrossThreadCounts) {
   std::vector<Vec3> ref;
   FlattenReport ref_rep;
   for (int threads : {1, 2, 4}) {
-    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
-    FlattenOptions o;
     std::vector<Vec3> S;
     FlattenReport rep;
-    ASSERT_TRUE(flatten_to_sphere(m, o, S, rep)) << rep.failure;
+    ASSERT_TRUE(flatten_to_sphere(m, FlattenOptions{}, Exec{false, threads}, S, rep)) << rep.failure;
     if (threads == 1) {
       ref = S;
       ref_rep = rep;
@@ -218,10 +206,10 @@ TEST(Flatten, SerialAndParallelBothValid) {
   const TriMesh m = u_shape(3, 0.3);
   std::vector<Vec3> Ss, Sp;
   FlattenReport rs, rp;
-  ASSERT_TRUE(flatten_to_sphere(m, serial_options(), Ss, rs)) << rs.failure;
-  ASSERT_TRUE(flatten_to_sphere(m, FlattenOptions{}, Sp, rp)) << rp.failure;
-  EXPECT_TRUE(validate_sphere_embedding(Ss, m.F).ok());
-  EXPECT_TRUE(validate_sphere_embedding(Sp, m.F).ok());
+  ASSERT_TRUE(flatten_to_sphere(m, FlattenOptions{}, Exec{true, 0}, Ss, rs)) << rs.failure;
+  ASSERT_TRUE(flatten_to_sphere(m, FlattenOptions{}, Exec{}, Sp, rp)) << rp.failure;
+  EXPECT_TRUE(validate_sphere_embedding(Ss, m.F, Exec{}).ok());
+  EXPECT_TRUE(validate_sphere_embedding(Sp, m.F, Exec{}).ok());
   RecordProperty("max_distance", std::to_string(max_distance(Ss, Sp)));
   EXPECT_EQ(rs.conformal_steps, 0);  // the paper's phase suffices
   EXPECT_GT(rs.iterations, 0);

@@ -24,7 +24,7 @@ TriMesh normalized(TriMesh m) {
 
 void expect_valid(const TriMesh& mesh, const SphereResult& res) {
   ASSERT_EQ(res.S.size(), mesh.V.size());
-  const SphereValidity v = validate_sphere_embedding(res.S, mesh.F);
+  const SphereValidity v = validate_sphere_embedding(res.S, mesh.F, Exec{});
   EXPECT_TRUE(v.ok()) << v.summary();
   EXPECT_EQ(v.flipped, 0);
   EXPECT_EQ(v.degenerate, 0);
@@ -36,7 +36,7 @@ void expect_valid(const TriMesh& mesh, const SphereResult& res) {
 
 TEST(SphereMap, Icosphere) {
   const TriMesh m = normalized(make_icosphere(3));
-  const SphereResult res = sphere_map(m);
+  const SphereResult res = sphere_map(m, SphereOptions{}, Exec{});
   expect_valid(m, res);
   std::cout << res.report.to_json().dump() << "\n";
 }
@@ -45,7 +45,7 @@ TEST(SphereMap, IcosphereTetrahedronPath) {
   const TriMesh m = normalized(make_icosphere(3));
   SphereOptions opt;
   opt.force_tetrahedron = true;
-  const SphereResult res = sphere_map(m, opt);
+  const SphereResult res = sphere_map(m, opt, Exec{});
   expect_valid(m, res);
   EXPECT_EQ(res.report.path, "tetrahedron fallback");
   EXPECT_EQ(res.report.coarse_vertices, 4);
@@ -67,7 +67,7 @@ static void hard_shapes(bool tet) {
         SphereOptions opt;
         opt.force_tetrahedron = tet;
         try {
-          const SphereResult res_ = sphere_map(m, opt);
+          const SphereResult res_ = sphere_map(m, opt, Exec{});
           expect_valid(m, res_);
         } catch (const Error& e) {
           ADD_FAILURE() << e.what();
@@ -77,7 +77,7 @@ static void hard_shapes(bool tet) {
   }
   if (tet) return;
   const TriMesh irr = normalized(make_irregular(make_shape("octopus", 64), 9));
-  expect_valid(irr, sphere_map(irr));
+  expect_valid(irr, sphere_map(irr, SphereOptions{}, Exec{}));
 }
 
 TEST(SphereMap, HardShapesTwoResolutions) { hard_shapes(false); }
@@ -89,7 +89,7 @@ TEST(SphereMap, HardShapesTetrahedronPath) { hard_shapes(true); }
 // tetrahedron path instead of failing.
 TEST(SphereMap, SpiralSplitFailureFallsBackToTetrahedron) {
   const TriMesh m = normalized(make_shape("spiral", 8));
-  const SphereResult res = sphere_map(m);
+  const SphereResult res = sphere_map(m, SphereOptions{}, Exec{});
   expect_valid(m, res);
   EXPECT_EQ(res.report.path, "tetrahedron fallback");
   EXPECT_NE(res.report.path_reason.find("the splits from the flattened mesh failed"), std::string::npos)
@@ -103,9 +103,9 @@ TEST(SphereMap, AreaTargetKeepsLimbsUniformCrushesThem) {
     SCOPED_TRACE(name);
     const TriMesh m = normalized(make_shape(name, name[0] == 'u' ? 16 : 64));
     SphereOptions opt;
-    const SphereResult area = sphere_map(m, opt);
+    const SphereResult area = sphere_map(m, opt, Exec{});
     opt.relax_target = RelaxTarget::Uniform;
-    const SphereResult uniform = sphere_map(m, opt);
+    const SphereResult uniform = sphere_map(m, opt, Exec{});
     expect_valid(m, area);
     expect_valid(m, uniform);
     EXPECT_LT(area.report.distortion.area_log_mean, 1.0);
@@ -123,7 +123,7 @@ TEST(SphereMapShared, EveryModel) {
     for (bool tet : {false, true}) {
       SphereOptions opt;
       opt.force_tetrahedron = tet;
-      const SphereResult res = sphere_map(m, opt);
+      const SphereResult res = sphere_map(m, opt, Exec{});
       SCOPED_TRACE(name);
       expect_valid(m, res);
       // The area-target relaxation: limbs keep their share (uniform targets gave 2.6-4.4 here).

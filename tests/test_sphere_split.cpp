@@ -105,16 +105,16 @@ TEST(VertexSplit, ValidityCheckCatchesOneFlippedFace) {
   const TriMesh m = make_icosphere(2);
   SphereOptions opt;
   opt.force_tetrahedron = true;
-  const SphereResult res = sphere_map(m, opt);
-  ASSERT_TRUE(validate_sphere_embedding(res.S, m.F).ok());
+  const SphereResult res = sphere_map(m, opt, Exec{});
+  ASSERT_TRUE(validate_sphere_embedding(res.S, m.F, Exec{}).ok());
   std::vector<Tri> F = m.F;
   std::swap(F[17][1], F[17][2]);
-  const SphereValidity v = validate_sphere_embedding(res.S, F);
+  const SphereValidity v = validate_sphere_embedding(res.S, F, Exec{});
   EXPECT_FALSE(v.ok());
   EXPECT_EQ(v.flipped, 1);
   EXPECT_EQ(v.first_bad_face, 17);
   // Moving one vertex across its ring folds faces too.
   std::vector<Vec3> S = res.S;
   S[m.F[0][0]] = -S[m.F[0][0]];
-  EXPECT_FALSE(validate_sphere_embedding(S, m.F).ok());
+  EXPECT_FALSE(validate_sphere_embedding(S, m.F, Exec{}).ok());
 }

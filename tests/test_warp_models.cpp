@@ -27,7 +27,7 @@ Side load(const std::string& file) {
   s.in = prepare_input(read_mesh(std::string(MM_SHARED_MODELS) + "/" + file), file);
   TriMesh n = s.in.mesh;
   apply_pose(pca_pose(n.V, n.F), n.V);
-  s.S = sphere_map(n).S;
+  s.S = sphere_map(n, SphereOptions{}, Exec{}).S;
   return s;
 }
 
@@ -44,9 +44,9 @@ void warp_pair(const std::string& a, const std::string& b, const std::string& pa
   ASSERT_GT(pairs.size(), 2u);
   if (reverse)
     for (FeaturePair& p : pairs) std::swap(p.source, p.target);
-  const WarpReport rep = warp_embeddings(src.S, src.in.mesh.F, tgt.S, tgt.in.mesh.F, pairs, WarpOptions{});
-  const SphereValidity vs = validate_sphere_embedding(src.S, src.in.mesh.F),
-                       vt = validate_sphere_embedding(tgt.S, tgt.in.mesh.F);
+  const WarpReport rep = warp_embeddings(src.S, src.in.mesh.F, tgt.S, tgt.in.mesh.F, pairs, WarpOptions{}, Exec{});
+  const SphereValidity vs = validate_sphere_embedding(src.S, src.in.mesh.F, Exec{}),
+                       vt = validate_sphere_embedding(tgt.S, tgt.in.mesh.F, Exec{});
   EXPECT_TRUE(vs.ok()) << vs.summary();
   EXPECT_TRUE(vt.ok()) << vt.summary();
   for (const FeaturePair& p : pairs) EXPECT_LT((src.S[p.source] - tgt.S[p.target]).norm(), 1e-9) << p.name;

@@ -152,16 +152,16 @@ TEST(Kabsch, AlignEmbeddingsKeepsValidityAndMatchesFeatures) {
   // Pairs: target vertices and the source vertex that R sends nearest to them.
   std::vector<FeaturePair> pairs;
   for (int32_t t : {0, 5, 17, 40, 77}) pairs.push_back({"f", warp_test::nearest(Sa, R * Sb[t]), t});
-  const AlignReport rep = align_embeddings(Sa, a.F, Sb, pairs, 0.6);
+  const AlignReport rep = align_embeddings(Sa, a.F, Sb, pairs, 0.6, Exec{});
   ASSERT_TRUE(rep.applied) << rep.note;
   EXPECT_LT(rep.moebius.norm(), 1e-6);  // a pure rotation: the fit finds no zoom
   EXPECT_LT(rep.rms_after, rep.rms_before);
   EXPECT_LT(rep.rms_after, 1e-12);  // level-2 vertices are level-3 vertices: the match is exact
-  EXPECT_TRUE(validate_sphere_embedding(Sa, a.F).ok());
+  EXPECT_TRUE(validate_sphere_embedding(Sa, a.F, Exec{}).ok());
   EXPECT_LT((rep.rotation - R.transpose()).norm(), 1e-12);
 
   std::vector<FeaturePair> one = {pairs[0]};
-  const AlignReport skip = align_embeddings(Sa, a.F, Sb, one, 0.6);
+  const AlignReport skip = align_embeddings(Sa, a.F, Sb, one, 0.6, Exec{});
   EXPECT_FALSE(skip.applied);
   EXPECT_NE(skip.note.find("fewer than 2"), std::string::npos);
 }
@@ -210,13 +210,13 @@ TEST(Moebius, AlignEmbeddingsZoomsAClusterAndStaysValid) {
   for (Vec3& p : St) p = snap_to_sphere(moebius_map(a, p));
   std::vector<FeaturePair> pairs;
   for (int32_t v : {0, 3, 9, 20, 33, 101, 300}) pairs.push_back({"f", v, v});
-  const AlignReport rep = align_embeddings(Ss, m.F, St, pairs, 0.6);
+  const AlignReport rep = align_embeddings(Ss, m.F, St, pairs, 0.6, Exec{});
   ASSERT_TRUE(rep.applied) << rep.note;
   EXPECT_NEAR(rep.zoom, 3.0, 1e-3);
   EXPECT_LT(rep.rms_after, 1e-6);
-  EXPECT_TRUE(validate_sphere_embedding(Ss, m.F).ok());
+  EXPECT_TRUE(validate_sphere_embedding(Ss, m.F, Exec{}).ok());
   std::vector<Vec3> S0 = warp_test::embed(m, Vec3(1, 1, 1), Eigen::Matrix3d::Identity());
-  const AlignReport rot = align_embeddings(S0, m.F, St, pairs, 0.0);  // rotation only
+  const AlignReport rot = align_embeddings(S0, m.F, St, pairs, 0.0, Exec{});  // rotation only
   EXPECT_EQ(rot.zoom, 1.0);
   EXPECT_GT(rot.rms_after, 100 * rep.rms_after);
 }

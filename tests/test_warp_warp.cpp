@@ -46,8 +46,8 @@ Case make_case(uint64_t seed, double wobble, double turn_angle) {
 }
 
 void expect_met(const Case& c, const WarpReport& rep) {
-  EXPECT_TRUE(validate_sphere_embedding(c.Sa, c.a.F).ok()) << validate_sphere_embedding(c.Sa, c.a.F).summary();
-  EXPECT_TRUE(validate_sphere_embedding(c.Sb, c.b.F).ok()) << validate_sphere_embedding(c.Sb, c.b.F).summary();
+  EXPECT_TRUE(validate_sphere_embedding(c.Sa, c.a.F, Exec{}).ok()) << validate_sphere_embedding(c.Sa, c.a.F, Exec{}).summary();
+  EXPECT_TRUE(validate_sphere_embedding(c.Sb, c.b.F, Exec{}).ok()) << validate_sphere_embedding(c.Sb, c.b.F, Exec{}).summary();
   for (const FeaturePair& p : c.pairs) {
     const Vec3 &s = c.Sa[p.source], &t = c.Sb[p.target];
     EXPECT_TRUE(s[0] == t[0] && s[1] == t[1] && s[2] == t[2]) << p.name;
@@ -61,7 +61,7 @@ TEST(Warp, FarApartFeaturesMeetOnDifferentConnectivity) {
   Case c = make_case(1, 0.35, 0.8);
   double before = 0.0;  // largest pair distance the warp has to close (after the alignment, below)
   WarpOptions opt;
-  const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt);
+  const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt, Exec{});
   before = rep.align.rms_after;
   ASSERT_TRUE(rep.align.applied) << rep.align.note;
   EXPECT_LT(rep.align.rms_after, rep.align.rms_before);
@@ -77,7 +77,7 @@ TEST(Warp, FarApartFeaturesMeetOnDifferentConnectivity) {
 TEST(Warp, TwoPairsUseTheConstantPolynomial) {
   Case c = make_case(2, 0.3, 0.0);
   c.pairs.resize(2);
-  const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, WarpOptions{});
+  const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, WarpOptions{}, Exec{});
   expect_met(c, rep);
 }
 
@@ -89,7 +89,7 @@ TEST(Warp, FoldOversTriggerSmallerSteps) {
   opt.radius = 0.35;
   opt.max_moebius = 0.0;        // rotation only: a Moebius zoom would take most of the deformation
   opt.max_held_fraction = 0.0;  // halving only
-  const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt);
+  const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt, Exec{});
   EXPECT_GT(rep.source.retries + rep.target.retries, 0);
   EXPECT_GT(rep.source.steps, 1);
   expect_met(c, rep);
@@ -97,7 +97,7 @@ TEST(Warp, FoldOversTriggerSmallerSteps) {
   // No halving allowed: the folded step is applied vertex by vertex instead, and still meets.
   Case d = make_case(1, 0.35, 0.6);
   opt.max_retries = 0;
-  const WarpReport r0 = warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, opt);
+  const WarpReport r0 = warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, opt, Exec{});
   EXPECT_EQ(r0.source.retries + r0.target.retries, 0);
   EXPECT_GT(r0.source.vertex_steps + r0.target.vertex_steps, 0);
   expect_met(d, r0);
@@ -116,7 +116,7 @@ TEST(Warp, SliversAreRepairedByHoldingVertices) {
     if (used[a] || used[b] || used[v]) continue;
     const Vec3 keep = c.Sb[v], mid = snap_to_sphere(c.Sb[a] + c.Sb[b]);
     c.Sb[v] = snap_to_sphere(mid + 1e-4 * (keep - mid));
-    if (!validate_sphere_embedding(c.Sb, c.b.F).ok()) {
+    if (!validate_sphere_embedding(c.Sb, c.b.F, Exec{}).ok()) {
       c.Sb[v] = keep;
       continue;
     }
@@ -134,11 +134,11 @@ TEST(Warp, SliversAreRepairedByHoldingVertices) {
   halve_only.max_held_fraction = 0.0;
   halve_only.max_retries = 6;
   Case d = c;  // halving cannot save the slivers: the vertex-by-vertex path must
-  const WarpReport rh = warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, halve_only);
+  const WarpReport rh = warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, halve_only, Exec{});
   EXPECT_EQ(rh.target.retries, halve_only.max_retries);
   EXPECT_GT(rh.target.vertex_steps, 0);
   expect_met(d, rh);
-  const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, WarpOptions{});
+  const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, WarpOptions{}, Exec{});
   EXPECT_GT(rep.target.repaired_steps, 0);
   EXPECT_GT(rep.target.held_vertices, 0);
   expect_met(c, rep);
@@ -154,7 +154,6 @@ TEST(Warp, SerialEqualsParallelAndRepeats) {
     for (bool serial : {false, true, false}) {
       Case c = by_vertex ? make_case(1, 0.35, 0.6) : make_case(4, 0.35, 0.5);
       WarpOptions opt;
-      opt.exec.serial = serial;
       if (by_vertex) {  // as in FoldOversTriggerSmallerSteps: folded steps go vertex by vertex
         opt.steps = 1;
         opt.radius = 0.35;
@@ -162,7 +161,7 @@ TEST(Warp, SerialEqualsParallelAndRepeats) {
         opt.max_held_fraction = 0.0;
         opt.max_retries = 0;
       }
-      reps.push_back(warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt));
+      reps.push_back(warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt, Exec{serial, 0}));
       runs.push_back(std::move(c));
     }
     if (by_vertex) {
@@ -182,7 +181,7 @@ TEST(Warp, SerialEqualsParallelAndRepeats) {
 TEST(Warp, BadPairsAndOptionsAreRefused) {
   auto message = [](Case c, const WarpOptions& opt) -> std::string {
     try {
-      warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt);
+      warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt, Exec{});
     } catch (const InputError& e) {
       return e.what();
     }

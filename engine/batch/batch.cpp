@@ -89,14 +89,14 @@ uintmax_t pair_bytes(const BatchPair& p) {
   return bytes;
 }
 
-// Default concurrency: pairs at once when they are small, one pair with every core when a pair is large
-// (memory, and a large pair's kernels already keep the cores busy). Decided on input file sizes.
-int32_t default_jobs(const std::vector<BatchPair>& pairs) {
-  const int32_t hw = std::max(1, static_cast<int32_t>(std::thread::hardware_concurrency()));
+// Default concurrency: pairs at once when they are small (as many as there are threads), one pair with
+// every thread when a pair is large (memory, and a large pair's kernels already keep the cores busy).
+// Decided on input file sizes.
+int32_t default_jobs(const std::vector<BatchPair>& pairs, int32_t threads) {
   uintmax_t largest = 0;
   for (const BatchPair& p : pairs) largest = std::max(largest, pair_bytes(p));
   constexpr uintmax_t kLargePair = 64u << 20;  // about 1M faces of OBJ text per pair
-  return largest > kLargePair ? 1 : std::min<int32_t>(hw, std::max<size_t>(1, pairs.size()));
+  return largest > kLargePair ? 1 : std::min<int32_t>(threads, std::max<size_t>(1, pairs.size()));
 }
 
 }  // namespace
@@ -181,12 +181,15 @@ bool output_complete(const fs::path& dir, const BatchPair& p) {
   return true;
 }
 
-nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, const BatchOptions& opt) {
+nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, const BatchOptions& opt,
+                         const Exec& exec) {
   Timer clock;
   const std::vector<BatchPair> pairs = shard(read_manifest(manifest), opt.shard_k, opt.shard_n);
   fs::create_directories(out_dir);
-  const int32_t jobs = opt.jobs > 0 ? opt.jobs : default_jobs(pairs);
-  const int32_t hw = std::max(1, static_cast<int32_t>(std::thread::hardware_concurrency()));
+  const int32_t threads = exec.serial ? 1
+                          : exec.threads > 0 ? exec.threads
+                                             : std::max(1, static_cast<int32_t>(std::thread::hardware_concurrency()));
+  const int32_t jobs = opt.jobs > 0 ? opt.jobs : default_jobs(pairs, threads);
   // Largest pairs first (by input bytes; ties in manifest order), so that a long pair does not start last
   // and run alone: the schedule changes only the order of work, never a pair's output.
   std::vector<size_t> order(pairs.size());
@@ -217,9 +220,9 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
 
   std::atomic<size_t> next{0};
   auto worker = [&](int32_t w) {
-    // Every job's arena may use every core: TBB shares its workers among the jobs' arenas, and a pair
-    // left running alone gets them all (a fixed cores / jobs share left cores idle at the end).
-    tbb::task_arena arena(opt.morph.exec.serial ? 1 : hw);
+    // Every job's arena may use all the threads: TBB shares its workers among the jobs' arenas, and a pair
+    // left running alone gets them all (a fixed threads / jobs share left cores idle at the end).
+    tbb::task_arena arena(threads);
     for (size_t k; (k = next++) < pairs.size();) {
       const size_t i = order[k];
       const BatchPair& p = pairs[i];
@@ -238,7 +241,7 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
         mo.topology = p.topology;
         try {
           arena.execute([&] {
-            const nlohmann::json r = morph_files(p.source, p.target, mo, dir, [&](const std::string& stage) {
+            const nlohmann::json r = morph_files(p.source, p.target, mo, exec, dir, [&](const std::string& stage) {
               if (batch_stop_flag()) throw Cancelled();
               show(w, p.name + ": " + stage);
             });
@@ -278,7 +281,7 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
       {"manifest", manifest},
       {"shard", std::to_string(opt.shard_k) + "/" + std::to_string(opt.shard_n)},
       {"jobs", jobs},
-      {"threads", opt.morph.exec.serial ? 1 : hw},
+      {"threads", threads},
       {"pairs", results},
       {"totals", totals_json(pairs.size(), ok, failed, interrupted, seconds, double(faces), peak_memory_mb())}};
   write_json_atomic(out_dir / "batch.json", summary);

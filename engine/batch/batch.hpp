@@ -42,8 +42,9 @@ struct BatchOptions {
 std::atomic<bool>& batch_stop_flag();
 
 // Runs the batch and writes out_dir/batch.json; returns it. Never throws for a failing pair.
+// Each pair runs under exec; concurrent pairs share its threads (one TBB worker pool).
 nlohmann::json run_batch(const std::string& manifest, const std::filesystem::path& out_dir,
-                         const BatchOptions& opt);
+                         const BatchOptions& opt, const Exec& exec);
 
 // Joins shard summaries into one (pairs concatenated, totals recomputed). Throws mm::InputError when two
 // shards report the same pair.

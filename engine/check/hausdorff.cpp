@@ -58,10 +58,7 @@ struct PointsOn {
   }
 };
 
-}  // namespace
-
-OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt,
-                                     const Exec& exec) {
+OneSidedDistance one_sided(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt, const Exec& exec) {
   check_indices(A, "A");
   check_indices(B, "B");
   if (B.F.empty()) throw Error("hausdorff: mesh B has no faces");
@@ -97,9 +94,7 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
       dist[i] = std::sqrt(bvh.closest(p, bound).distance2);
     }
   };
-  // In the caller's arena (the thread count is the process's, see cli/main.cpp): a private arena
-  // would keep the threads of the caller's other tasks out of this loop.
-  mm::for_range(exec.serial, int64_t{0}, count, 256, run);
+  mm::for_range(exec, int64_t{0}, count, 256, run);
 
   OneSidedDistance out;
   out.points = count;
@@ -115,6 +110,15 @@ OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const H
     out.worst = pts(worst);
   }
   return out;
+}
+
+}  // namespace
+
+OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt,
+                                     const Exec& exec) {
+  // The BVH and KD-tree builds under the policy too; a stage that applied it already is not re-arenaed
+  // (a private arena would keep the threads of the caller's other tasks out of this loop).
+  return with_threads(exec, [&] { return one_sided(A, B, opt, exec); });
 }
 
 HausdorffDistance hausdorff(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt, const Exec& exec) {

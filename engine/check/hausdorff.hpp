@@ -37,14 +37,14 @@ struct HausdorffDistance {
 
 // Points on A (samples, and the vertices unless opt.a_on_b), distances to the surface of B. Throws mm::Error when B has no faces
 // or a face index of A or B is out of range.
-OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt = {},
-                                     const Exec& exec = {});
+OneSidedDistance hausdorff_one_sided(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt,
+                                     const Exec& exec);
 
-HausdorffDistance hausdorff(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt = {},
-                            const Exec& exec = {});
+HausdorffDistance hausdorff(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt,
+                            const Exec& exec);
 
 // Two-sided Hausdorff distance divided by the bounding-box diagonal of A.
-double hausdorff_relative(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt = {},
-                          const Exec& exec = {});
+double hausdorff_relative(const TriMesh& A, const TriMesh& B, const HausdorffOptions& opt,
+                          const Exec& exec);
 
 }  // namespace mm

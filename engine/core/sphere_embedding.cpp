@@ -37,7 +37,7 @@ SphereValidity validate_sphere_embedding(const std::vector<Vec3>& S, const std::
       area[f] = spherical_triangle_area(a, b, c);
     }
   };
-  mm::for_range(exec.serial, size_t{0}, nf, 4096, body);
+  mm::for_range(exec, size_t{0}, nf, 4096, body);
 
   SphereValidity v;
   double sum = 0.0;  // summed in face order: the same bits on every path
@@ -62,7 +62,7 @@ bool all_faces_positive(const std::vector<Vec3>& S, const std::vector<Tri>& F, c
   };
   if (exec.serial) return body(0, F.size());
   return mm::parallel_reduce(
-      tbb::blocked_range<size_t>(0, F.size(), 4096), true,
+      exec, tbb::blocked_range<size_t>(0, F.size(), 4096), true,
       [&](const tbb::blocked_range<size_t>& r, bool ok) { return ok && body(r.begin(), r.end()); },
       [](bool a, bool b) { return a && b; });
 }

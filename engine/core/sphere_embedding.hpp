@@ -29,11 +29,11 @@ double spherical_triangle_area(const Vec3& a, const Vec3& b, const Vec3& c);
 
 // Checks S (positions on the unit sphere, one per vertex) with faces F. Deterministic for any Exec.
 SphereValidity validate_sphere_embedding(const std::vector<Vec3>& S, const std::vector<Tri>& F,
-                                         const Exec& exec = {});
+                                         const Exec& exec);
 
 // True when every face of F is strictly positive on S under the exact orient_sphere: the sign part of
 // validate_sphere_embedding, without the areas and the degree, for the per-step checks of iterative
 // stages that validate the whole embedding once at their end. Deterministic for any Exec.
-bool all_faces_positive(const std::vector<Vec3>& S, const std::vector<Tri>& F, const Exec& exec = {});
+bool all_faces_positive(const std::vector<Vec3>& S, const std::vector<Tri>& F, const Exec& exec);
 
 }  // namespace mm

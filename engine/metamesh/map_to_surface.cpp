@@ -22,7 +22,7 @@ std::vector<Vec3> map_to_surface(const std::vector<Vec3>& S_query, const SphereL
       out[i] = b[0] * mesh3d.V[t[0]] + b[1] * mesh3d.V[t[1]] + b[2] * mesh3d.V[t[2]];
     }
   };
-  mm::for_range(exec.serial, size_t{0}, out.size(), 4096, body);
+  mm::for_range(exec, size_t{0}, out.size(), 4096, body);
   if (faces) {
     faces->resize(where.size());
     for (size_t i = 0; i < where.size(); ++i) (*faces)[i] = where[i].face;

@@ -16,11 +16,11 @@ namespace mm {
 // S_mesh: the spherical embedding of mesh3d (one unit vector per vertex). Throws mm::Error when the sizes
 // differ or (S_mesh, mesh3d.F) is not a valid spherical mesh.
 std::vector<Vec3> map_to_surface(const std::vector<Vec3>& S_query, const std::vector<Vec3>& S_mesh,
-                                 const TriMesh& mesh3d, const Exec& exec = {});
+                                 const TriMesh& mesh3d, const Exec& exec);
 
 // The same with a locator already built over (S_mesh, mesh3d.F); when `faces` is given, faces[i] receives
 // the face of mesh3d that out[i] lies on.
 std::vector<Vec3> map_to_surface(const std::vector<Vec3>& S_query, const SphereLocator& locator,
-                                 const TriMesh& mesh3d, const Exec& exec = {}, std::vector<int32_t>* faces = nullptr);
+                                 const TriMesh& mesh3d, const Exec& exec, std::vector<int32_t>* faces = nullptr);
 
 }  // namespace mm

@@ -62,7 +62,7 @@ void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const 
       probe_err[block[j]] = e2;
     }
   };
-  auto run = [&](size_t n, auto&& body) { mm::for_range(exec.serial, size_t{0}, n, 4096, body); };
+  auto run = [&](size_t n, auto&& body) { mm::for_range(exec, size_t{0}, n, 4096, body); };
   // A face whose corners lie on one source face lies in that face's plane: error 0, no probe needed.
   for (size_t lo = 0; lo < todo.size();) {
     block.clear();
@@ -109,7 +109,7 @@ std::string MetameshReport::to_json() const {
 }
 
 Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src, const TriMesh& target3d,
-                        const std::vector<Vec3>& S_tgt, const MetameshOptions& opt) {
+                        const std::vector<Vec3>& S_tgt, const MetameshOptions& opt, const Exec& exec) {
   if (S_src.size() != source3d.V.size())
     throw Error("build_metamesh: " + std::to_string(S_src.size()) + " sphere positions for a source of " +
                 std::to_string(source3d.V.size()) + " vertices");
@@ -129,7 +129,7 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
   {
     const SphereLocator target_locator(S_tgt, target3d.F);
     std::vector<Location> where;
-    locate(target_locator, S_src, where, opt.exec);
+    locate(target_locator, S_src, where, exec);
     for (size_t i = 0; i < where.size(); ++i) loc[i] = where[i].face;
     twin = target_locator.twins();
   }
@@ -139,7 +139,7 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
   M.S = S_tgt;
   M.F = target3d.F;
   M.target_pos = target3d.V;
-  const RefineStats st = refine_to_separate(M.S, M.target_pos, M.F, twin, S_src, loc, opt.max_depth, opt.exec);
+  const RefineStats st = refine_to_separate(M.S, M.target_pos, M.F, twin, S_src, loc, opt.max_depth, exec);
   r.red_splits = st.red_splits;
   r.green_splits = st.green_splits;
   r.refused_splits = st.refused_splits;
@@ -150,7 +150,7 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
 
   t.reset();
   std::vector<int32_t> src_face, fresh_face;  // per metamesh vertex: the source face it lies on
-  M.source_pos = map_to_surface(M.S, source_locator, source3d, opt.exec, &src_face);
+  M.source_pos = map_to_surface(M.S, source_locator, source3d, exec, &src_face);
   r.seconds_map = t.seconds();
 
   // Error-driven levels; after the first, only the faces a level changed or added are probed again.
@@ -162,7 +162,7 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
   for (size_t f = 0; f < todo.size(); ++f) todo[f] = static_cast<int32_t>(f);
   for (int32_t round = 0; opt.source_tolerance > 0.0; ++round) {
     t.reset();
-    face_errors(M, src_face, source3d.V, loc, source_locator, source3d, todo, opt.exec, probes, probe_err, err);
+    face_errors(M, src_face, source3d.V, loc, source_locator, source3d, todo, exec, probes, probe_err, err);
     over.clear();
     double worst = 0.0;
     for (size_t f = 0; f < err.size(); ++f) {
@@ -177,7 +177,7 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
     t.reset();
     const size_t old_nv = M.S.size();
     before = M.F;
-    const RefineStats es = refine_faces(M.S, M.target_pos, M.F, twin, S_src, loc, over, opt.exec);
+    const RefineStats es = refine_faces(M.S, M.target_pos, M.F, twin, S_src, loc, over, exec);
     r.seconds_refine += t.seconds();
     if (es.levels == 0) break;  // every split refused
     ++r.error_rounds;
@@ -190,7 +190,7 @@ Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src,
       if (f >= before.size() || M.F[f] != before[f]) todo.push_back(static_cast<int32_t>(f));
     t.reset();
     const std::vector<Vec3> fresh(M.S.begin() + static_cast<std::ptrdiff_t>(old_nv), M.S.end());
-    const std::vector<Vec3> mapped = map_to_surface(fresh, source_locator, source3d, opt.exec, &fresh_face);
+    const std::vector<Vec3> mapped = map_to_surface(fresh, source_locator, source3d, exec, &fresh_face);
     M.source_pos.insert(M.source_pos.end(), mapped.begin(), mapped.end());
     src_face.insert(src_face.end(), fresh_face.begin(), fresh_face.end());
     r.seconds_map += t.seconds();

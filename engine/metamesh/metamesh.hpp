@@ -27,7 +27,6 @@ struct MetameshOptions {
   // of the six shared pairs at 0.54-0.65% of the diagonal (limit 1%).
   double source_tolerance = 0.006;
   int32_t error_rounds = 8;
-  Exec exec;
 };
 
 struct MetameshReport {
@@ -61,6 +60,6 @@ struct Metamesh {
 // unit vector per vertex, valid, features already aligned). Throws mm::Error when a size differs or an
 // embedding is not valid.
 Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src, const TriMesh& target3d,
-                        const std::vector<Vec3>& S_tgt, const MetameshOptions& opt = {});
+                        const std::vector<Vec3>& S_tgt, const MetameshOptions& opt, const Exec& exec);
 
 }  // namespace mm

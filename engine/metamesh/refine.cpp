@@ -230,7 +230,7 @@ struct Refiner {
         }
       }
     };
-    mm::for_range(exec.serial, size_t{0}, changed.size(), 256, body);
+    mm::for_range(exec, size_t{0}, changed.size(), 256, body);
     st.walked_points += walked;
     st.red_splits += static_cast<int64_t>(red.size());
     st.green_splits += static_cast<int64_t>(changed.size() - red.size());

@@ -1,22 +1,11 @@
 #include "engine/morph/compare.hpp"
 
-#include <tbb/global_control.h>
-
 #include <cstring>
 #include <limits>
-#include <memory>
 
 namespace mm {
 namespace {
 
-MorphComputation run(const std::string& source, const std::string& target, MorphOptions opt, bool serial,
-                     int threads) {
-  opt.exec = Exec{serial, threads};
-  std::unique_ptr<tbb::global_control> limit;
-  if (!serial && threads > 0)
-    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
-  return compute_morph(source, target, opt);
-}
 
 StageDiff diff(const std::string& stage, const std::string& between, const std::vector<Vec3>& a,
                const std::vector<Vec3>& b, bool same_faces) {
@@ -39,14 +28,24 @@ void compare_runs(const MorphComputation& x, const MorphComputation& y, const st
   out.diffs.push_back(diff("morph t=1", between, x.end, y.end, same_faces));
 }
 
+RunSummary summary(const std::string& name, const MorphComputation& c) {
+  return {name,
+          c.src.sphere.report.path,
+          c.tgt.sphere.report.path,
+          c.src.sphere.report.flatten_iterations,
+          c.tgt.sphere.report.flatten_iterations};
+}
+
 }  // namespace
 
-CompareResult compare_paths(const std::string& source, const std::string& target, MorphOptions opt,
+CompareResult compare_paths(const std::string& source, const std::string& target, const MorphOptions& opt,
                             int threads) {
   CompareResult r;
-  const MorphComputation serial = run(source, target, opt, true, 0);
-  const MorphComputation one = run(source, target, opt, false, 1);
-  const MorphComputation many = run(source, target, opt, false, threads);
+  const MorphComputation serial = compute_morph(source, target, opt, Exec{true, 1});
+  const MorphComputation one = compute_morph(source, target, opt, Exec{false, 1});
+  const MorphComputation many = compute_morph(source, target, opt, Exec{false, threads});
+  r.runs = {summary("serial reference", serial), summary("parallel, 1 thread", one),
+            summary("parallel, " + std::to_string(threads) + " threads", many)};
   compare_runs(serial, many, "serial vs parallel", r);
   const size_t first_invariance_row = r.diffs.size();
   compare_runs(one, many, "parallel 1 vs " + std::to_string(threads) + " threads", r);

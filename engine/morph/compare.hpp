@@ -20,13 +20,21 @@ struct StageDiff {
   bool same_topology = true;  // same number of vertices and the same faces
 };
 
+// What one run did where the paths may differ: each input's sphere path and its flattening moves.
+struct RunSummary {
+  std::string name;  // "serial reference", "parallel, 1 thread", ...
+  std::string source_path, target_path;  // "paper" or "tetrahedron fallback"
+  int64_t source_flatten_moves = 0, target_flatten_moves = 0;
+};
+
 struct CompareResult {
+  std::vector<RunSummary> runs;  // serial, parallel 1 thread, parallel N threads
   std::vector<StageDiff> diffs;
   bool thread_invariant = true;  // every "parallel 1 vs N threads" row bitwise
   bool all_valid = true;         // every embedding of every run valid
 };
 
-CompareResult compare_paths(const std::string& source, const std::string& target, MorphOptions opt,
+CompareResult compare_paths(const std::string& source, const std::string& target, const MorphOptions& opt,
                             int threads);
 
 }  // namespace mm

@@ -1,7 +1,5 @@
 #include "engine/morph/morph.hpp"
 
-#include <tbb/parallel_for.h>
-
 #include <cstdio>
 #include <fstream>
 
@@ -46,11 +44,11 @@ void load(Side& s) {
   s.t_read = t.seconds();
 }
 
-void parameterize(Side& s, const SphereOptions& opt) {
+void parameterize(Side& s, const SphereOptions& opt, const Exec& exec) {
   TriMesh n = s.in.mesh;
   s.pose = pca_pose(n.V, n.F);
   apply_pose(s.pose, n.V);
-  s.sphere = sphere_map(n, opt);
+  s.sphere = sphere_map(n, opt, exec);
 }
 
 // The sphere of one input, in the file's own vertex order and faces (dropped vertices at the origin).
@@ -88,15 +86,10 @@ void write_frames(const std::filesystem::path& dir, const TriMesh& start, const 
     std::snprintf(name, sizeof name, "frame_%04d.obj", i);
     write_obj_frame((dir / name).string(), V, faces, precision);
   };
-  if (exec.serial) {
-    std::vector<Vec3> V;
-    for (int32_t i = 0; i < frames; ++i) one(i, V);
-  } else {
-    mm::parallel_for(tbb::blocked_range<int32_t>(0, frames, 1), [&](const tbb::blocked_range<int32_t>& r) {
-      thread_local std::vector<Vec3> V;  // reused from frame to frame
-      for (int32_t i = r.begin(); i < r.end(); ++i) one(i, V);
-    });
-  }
+  mm::for_range(exec, int32_t{0}, frames, 1, [&](int32_t lo, int32_t hi) {
+    thread_local std::vector<Vec3> V;  // reused from frame to frame
+    for (int32_t i = lo; i < hi; ++i) one(i, V);
+  });
 }
 
 nlohmann::json side_json(const Side& s) {
@@ -140,18 +133,13 @@ const char* to_string(Topology t) {
   return "?";
 }
 
-MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
-                               const ProgressFn& progress) {
+namespace {
+
+MorphComputation compute_in_arena(const std::string& source, const std::string& target, const MorphOptions& opt,
+                                  const Exec& exec, const ProgressFn& progress) {
   auto stage = [&](const char* name) {
     if (progress) progress(name);
   };
-  const Exec& exec = opt.exec;
-  SphereOptions sphere_opt = opt.sphere;
-  sphere_opt.exec = exec;
-  WarpOptions warp_opt = opt.warp;
-  warp_opt.exec = exec;
-  MetameshOptions meta_opt = opt.metamesh;
-  meta_opt.exec = exec;
 
   MorphComputation c;
   Side &src = c.src, &tgt = c.tgt;
@@ -161,7 +149,7 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   Timer t;
   // Both inputs are independent until the warp: the parallel path runs them side by side (and a bad
   // source is reported before a bad target on both paths).
-  auto both = [&](auto&& f) { mm::parallel_invoke(exec.serial, [&] { f(src); }, [&] { f(tgt); }); };
+  auto both = [&](auto&& f) { mm::parallel_invoke(exec, [&] { f(src); }, [&] { f(tgt); }); };
   both(load);
   c.t_read = t.seconds();
 
@@ -171,12 +159,12 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
 
   stage("sphere");
   t.reset();
-  both([&](Side& s) { parameterize(s, sphere_opt); });
+  both([&](Side& s) { parameterize(s, opt.sphere, exec); });
   c.t_sphere = t.seconds();
 
   stage("warp");
   t.reset();
-  c.warp = warp_embeddings(src.sphere.S, src.in.mesh.F, tgt.sphere.S, tgt.in.mesh.F, c.pairs, warp_opt);
+  c.warp = warp_embeddings(src.sphere.S, src.in.mesh.F, tgt.sphere.S, tgt.in.mesh.F, c.pairs, opt.warp, exec);
   // Only a side whose warp went vertex by vertex or held vertices back has crushed faces to relax.
   both([&](Side& s) {
     const bool is_src = &s == &src;
@@ -199,7 +187,7 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   stage("metamesh");
   t.reset();
   if (opt.topology == Topology::Metamesh) {
-    Metamesh m = build_metamesh(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, meta_opt);
+    Metamesh m = build_metamesh(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, opt.metamesh, exec);
     c.metamesh_report = nlohmann::json::parse(m.report.to_json());
     c.start.F = std::move(m.F);
     c.start.V = std::move(m.source_pos);
@@ -216,15 +204,14 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   return c;
 }
 
-nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
-                           const std::filesystem::path& out_dir, const ProgressFn& progress) {
+nlohmann::json morph_in_arena(const std::string& source, const std::string& target, const MorphOptions& opt,
+                              const Exec& exec, const std::filesystem::path& out_dir, const ProgressFn& progress) {
   auto stage = [&](const char* name) {
     if (progress) progress(name);
   };
   Timer total, t;
-  const Exec& exec = opt.exec;
   if (opt.frames < 0) throw InputError("--frames must be >= 0");
-  MorphComputation c = compute_morph(source, target, opt, progress);
+  MorphComputation c = compute_in_arena(source, target, opt, exec, progress);
   const Side &src = c.src, &tgt = c.tgt;
   const TriMesh& start = c.start;
   const std::vector<Vec3>& end = c.end;
@@ -270,7 +257,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     // The two sides side by side: their serial parts (BVH and KD-tree builds) overlap.
     nlohmann::json source_errors, target_errors;
     mm::parallel_invoke(
-        exec.serial, [&] { source_errors = sides(src.in.mesh, start, "source", opt.topology == Topology::Source); },
+        exec, [&] { source_errors = sides(src.in.mesh, start, "source", opt.topology == Topology::Source); },
         [&] { target_errors = sides(tgt.in.mesh, end_mesh, "target", opt.topology != Topology::Source); });
     errors.update(source_errors);
     errors.update(target_errors);
@@ -291,7 +278,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   };
   if (opt.error_samples > 0) stage("error");
   stage("write");
-  mm::parallel_invoke(exec.serial, measure, write);
+  mm::parallel_invoke(exec, measure, write);
 
   nlohmann::json report = {
       {"source", side_json(src)},
@@ -332,6 +319,18 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   }
   out.commit();
   return report;
+}
+
+}  // namespace
+
+MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
+                               const Exec& exec, const ProgressFn& progress) {
+  return with_threads(exec, [&] { return compute_in_arena(source, target, opt, exec, progress); });
+}
+
+nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
+                           const Exec& exec, const std::filesystem::path& out_dir, const ProgressFn& progress) {
+  return with_threads(exec, [&] { return morph_in_arena(source, target, opt, exec, out_dir, progress); });
 }
 
 }  // namespace mm

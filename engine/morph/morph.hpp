@@ -43,7 +43,6 @@ struct MorphOptions {
   int32_t warp_relax_sweeps = 10;
   MetameshOptions metamesh;
   int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
-  Exec exec;                       // overrides the exec of every stage
 };
 
 // Called at the start of each stage ("read", "sphere", "warp", "metamesh", "write", ...).
@@ -74,16 +73,16 @@ struct MorphComputation {
   double t_read = 0, t_sphere = 0, t_warp = 0, t_meta = 0;
 };
 
-// Stages 3.1-3.6 in memory.
+// Stages 3.1-3.6 in memory, every stage under exec.
 MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
-                               const ProgressFn& progress = {});
+                               const Exec& exec, const ProgressFn& progress = {});
 
 // Morphs SOURCE into TARGET and writes out_dir (see README: meta_source.obj, meta_target.obj,
 // sphere_source.obj, sphere_target.obj, frames/frame_NNNN.obj, report.json). Returns the report.
 // Throws mm::ReadError / mm::InputError for bad inputs and mm::Error when a stage cannot finish; nothing
 // is left at out_dir then.
 nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
-                           const std::filesystem::path& out_dir, const ProgressFn& progress = {});
+                           const Exec& exec, const std::filesystem::path& out_dir, const ProgressFn& progress = {});
 
 Topology parse_topology(const std::string& s);
 Precision parse_precision(const std::string& s);  // "single" or "double"

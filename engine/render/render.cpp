@@ -200,6 +200,28 @@ struct Renderer {
   }
 };
 
+Image render_in_arena(const TriMesh& mesh, const Box& frame, const RenderOptions& opt, const Exec& exec) {
+  if (opt.width <= 0 || opt.height <= 0)
+    throw InputError("render: image size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) +
+                     " is not positive");
+  check_mesh(mesh);
+  if (!frame.lo.allFinite() || !frame.hi.allFinite()) throw InputError("render: the frame box is not finite");
+  const Camera cam = make_camera(frame, opt);
+  const Scene scene(mesh, cam.center);
+  const std::vector<Vec3> normals = opt.smooth ? vertex_normals(mesh) : std::vector<Vec3>{};
+  Image img;
+  img.width = opt.width;
+  img.height = opt.height;
+  img.rgb.assign(3 * static_cast<size_t>(opt.width) * opt.height, 0);
+  const Renderer r{mesh, normals, opt, cam, scene.scene,
+                   (-cam.forward + 0.6 * cam.up - 0.5 * cam.right).normalized(),
+                   (-0.4 * cam.forward + 0.8 * cam.right - 0.3 * cam.up).normalized(), &img};
+  mm::for_range(exec, int32_t{0}, opt.height, 1, [&](int32_t lo, int32_t hi) {
+    for (int32_t y = lo; y < hi; ++y) r.row(y);
+  });
+  return img;
+}
+
 }  // namespace
 
 Box mesh_box(const TriMesh& mesh) {
@@ -218,29 +240,7 @@ Box mesh_box(const TriMesh& mesh) {
 Box box_union(const Box& a, const Box& b) { return {a.lo.cwiseMin(b.lo), a.hi.cwiseMax(b.hi)}; }
 
 Image render_image(const TriMesh& mesh, const Box& frame, const RenderOptions& opt, const Exec& exec) {
-  if (opt.width <= 0 || opt.height <= 0)
-    throw InputError("render: image size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) +
-                     " is not positive");
-  check_mesh(mesh);
-  if (!frame.lo.allFinite() || !frame.hi.allFinite()) throw InputError("render: the frame box is not finite");
-  const Camera cam = make_camera(frame, opt);
-  const Scene scene(mesh, cam.center);
-  const std::vector<Vec3> normals = opt.smooth ? vertex_normals(mesh) : std::vector<Vec3>{};
-  Image img;
-  img.width = opt.width;
-  img.height = opt.height;
-  img.rgb.assign(3 * static_cast<size_t>(opt.width) * opt.height, 0);
-  const Renderer r{mesh, normals, opt, cam, scene.scene,
-                   (-cam.forward + 0.6 * cam.up - 0.5 * cam.right).normalized(),
-                   (-0.4 * cam.forward + 0.8 * cam.right - 0.3 * cam.up).normalized(), &img};
-  if (exec.serial) {
-    for (int32_t y = 0; y < opt.height; ++y) r.row(y);
-  } else {
-    mm::parallel_for(tbb::blocked_range<int32_t>(0, opt.height), [&](const tbb::blocked_range<int32_t>& rows) {
-      for (int32_t y = rows.begin(); y < rows.end(); ++y) r.row(y);
-    });
-  }
-  return img;
+  return with_threads(exec, [&] { return render_in_arena(mesh, frame, opt, exec); });  // Embree's build too
 }
 
 }  // namespace mm

@@ -37,7 +37,7 @@ SphereDistortion sphere_distortion(const std::vector<Vec3>& V, const std::vector
       angle[f] = sum;
     }
   };
-  mm::for_range(exec.serial, size_t{0}, nf, 4096, body);
+  mm::for_range(exec, size_t{0}, nf, 4096, body);
 
   SphereDistortion d;
   if (nf == 0) return d;

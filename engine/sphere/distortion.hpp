@@ -17,6 +17,6 @@ struct SphereDistortion {
 
 // V: 3D positions, S: unit vectors, F: faces over both. Deterministic for any Exec.
 SphereDistortion sphere_distortion(const std::vector<Vec3>& V, const std::vector<Vec3>& S,
-                                   const std::vector<Tri>& F, const Exec& exec = {});
+                                   const std::vector<Tri>& F, const Exec& exec);
 
 }  // namespace mm

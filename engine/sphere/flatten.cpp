@@ -141,12 +141,10 @@ int64_t hidden_vertices(const std::vector<Vec3>& T, const std::vector<Tri>& F, E
     }
     return hidden;
   };
-  const int64_t hidden =
-      exec.serial ? count(0, T.size())
-                  : mm::parallel_reduce(
-                        tbb::blocked_range<size_t>(0, T.size(), 256), int64_t{0},
-                        [&](const tbb::blocked_range<size_t>& r, int64_t h) { return h + count(r.begin(), r.end()); },
-                        [](int64_t a, int64_t b) { return a + b; });
+  const int64_t hidden = mm::parallel_reduce(
+      exec, tbb::blocked_range<size_t>(0, T.size(), 256), int64_t{0},
+      [&](const tbb::blocked_range<size_t>& r, int64_t h) { return h + count(r.begin(), r.end()); },
+      [](int64_t a, int64_t b) { return a + b; });
   rtcReleaseScene(scene);
   return hidden;
 }
@@ -178,10 +176,8 @@ bool try_project(const std::vector<Vec3>& V, const std::vector<Tri>& F, std::vec
   return true;
 }
 
-}  // namespace
-
-bool flatten_to_sphere(const TriMesh& coarse, const FlattenOptions& opt, std::vector<Vec3>& S,
-                       FlattenReport& report) {
+bool flatten_in_arena(const TriMesh& coarse, const FlattenOptions& opt, const Exec& exec, std::vector<Vec3>& S,
+                      FlattenReport& report) {
   const Timer timer;
   report = FlattenReport{};
   const int32_t n = coarse.num_vertices();
@@ -218,27 +214,27 @@ bool flatten_to_sphere(const TriMesh& coarse, const FlattenOptions& opt, std::ve
   std::string why;
   auto projected = [&] {
     ++report.checks;
-    return report.projected = try_project(V, coarse.F, T, S, embree, opt.exec, why);
+    return report.projected = try_project(V, coarse.F, T, S, embree, exec, why);
   };
   // Rounds of moves until the projection test passes, `limit` moves are made, or nothing moves.
   auto flatten = [&](int64_t limit, bool spherical) {
     for (;;) {
       if (projected() || report.iterations >= limit) return;
       FlattenStep step;
-      step.chi = flatten_mean_face_area(V, coarse.F, opt.exec);
+      step.chi = flatten_mean_face_area(V, coarse.F, exec);
       step.dist = opt.dist;
       step.spherical = spherical;
-      flatten_refresh(V, R, step.chi, work, opt.exec);
+      flatten_refresh(V, R, step.chi, work, exec);
       const FlattenMoves m =
-          flatten_moves(V, R, step, std::min(round, limit - report.iterations), work, opt.exec);
+          flatten_moves(V, R, step, std::min(round, limit - report.iterations), work, exec);
       report.iterations += m.moves;
-      renormalize(V, coarse.F, opt.exec);
+      renormalize(V, coarse.F, exec);
       if (m.moves == 0) return;
     }
   };
 
   // Phase 1: the paper's flattening.
-  renormalize(V, coarse.F, opt.exec);
+  renormalize(V, coarse.F, exec);
   flatten(paper, false);
   // Phase 2: conformalized mean curvature flow from the input, then from the result of phase 1 (either
   // start wins on some shapes: the input has the better-shaped triangles, phase 1 may have retracted
@@ -247,14 +243,14 @@ bool flatten_to_sphere(const TriMesh& coarse, const FlattenOptions& opt, std::ve
     const std::vector<Vec3> flattened = V;
     for (const std::vector<Vec3>* start : {&coarse.V, &flattened}) {
       V = *start;
-      renormalize(V, coarse.F, opt.exec);
+      renormalize(V, coarse.F, exec);
       ConformalFlow flow(V, coarse.F);
       for (int s = 0; s < kConformalSteps && !report.projected && report.iterations + n <= budget; ++s) {
-        to_unit_area(V, coarse.F, opt.exec);
+        to_unit_area(V, coarse.F, exec);
         if (!flow.step(V, kConformalDelta)) break;
         ++report.conformal_steps;
         report.iterations += n;  // a step of the flow moves every vertex
-        renormalize(V, coarse.F, opt.exec);
+        renormalize(V, coarse.F, exec);
         projected();
       }
       if (report.projected) break;
@@ -269,6 +265,13 @@ bool flatten_to_sphere(const TriMesh& coarse, const FlattenOptions& opt, std::ve
                                                   : "flattening stalled (no move larger than dist): ") + why;
   report.seconds = timer.seconds();
   return report.projected;
+}
+
+}  // namespace
+
+bool flatten_to_sphere(const TriMesh& coarse, const FlattenOptions& opt, const Exec& exec, std::vector<Vec3>& S,
+                       FlattenReport& report) {
+  return with_threads(exec, [&] { return flatten_in_arena(coarse, opt, exec, S, report); });
 }
 
 }  // namespace mm

@@ -32,7 +32,6 @@ struct FlattenOptions {
   int64_t max_iterations = 0;    // budget in moves (0: 150 |V|); then give up
   bool inflate = true;           // run phase 2 after the paper's phase
   int64_t paper_iterations = 0;  // length of phase 1 when inflating (0: 50 |V|)
-  Exec exec;
 };
 
 struct FlattenReport {
@@ -50,7 +49,7 @@ struct FlattenReport {
 // Throws mm::InputError when the mesh is not closed genus-0 by counts, references a missing vertex, has a
 // vertex of degree < 3 or encloses a non-positive volume (inside out). Deterministic for a given
 // exec.serial, whatever the thread count.
-bool flatten_to_sphere(const TriMesh& coarse, const FlattenOptions& opt, std::vector<Vec3>& S,
+bool flatten_to_sphere(const TriMesh& coarse, const FlattenOptions& opt, const Exec& exec, std::vector<Vec3>& S,
                        FlattenReport& report);
 
 }  // namespace mm

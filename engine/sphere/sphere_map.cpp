@@ -6,6 +6,7 @@
 #include <string>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 #include "engine/core/timer.hpp"
 #include "kernels/predicates.hpp"
 #include "kernels/split.hpp"
@@ -30,7 +31,8 @@ void require_valid(const SphereValidity& v, const char* stage) {
 }
 
 // Coarse embedding by flattening (3.3.1/3.3.2) at decreasing coarse sizes. True on success.
-bool flatten_coarse(SimplifyResult& s, const SphereOptions& opt, std::vector<Vec3>& S, SphereReport& rep) {
+bool flatten_coarse(SimplifyResult& s, const SphereOptions& opt, const Exec& exec, std::vector<Vec3>& S,
+                    SphereReport& rep) {
   std::vector<int32_t> to_input;
   std::vector<Vec3> Sc;
   for (int32_t attempt = 0; attempt < opt.flatten_attempts; ++attempt) {
@@ -46,10 +48,10 @@ bool flatten_coarse(SimplifyResult& s, const SphereOptions& opt, std::vector<Vec
     const TriMesh coarse = compact(s, to_input);
     FlattenReport fr;
     Timer t;
-    const bool ok = flatten_to_sphere(coarse, opt.flatten, Sc, fr);
+    const bool ok = flatten_to_sphere(coarse, opt.flatten, exec, Sc, fr);
     rep.t_flatten += t.seconds();
     rep.flatten_iterations += fr.iterations;
-    if (ok && validate_sphere_embedding(Sc, coarse.F, opt.exec).ok()) {
+    if (ok && validate_sphere_embedding(Sc, coarse.F, exec).ok()) {
       for (size_t i = 0; i < to_input.size(); ++i) S[to_input[i]] = Sc[i];
       return true;
     }
@@ -125,20 +127,19 @@ void to_tetrahedron(SimplifyResult& s, const SphereOptions& opt, std::vector<Vec
   embed_tetrahedron(s.F, S);
 }
 
-void check_coarse(const SimplifyResult& s, const std::vector<Vec3>& S, const SphereOptions& opt,
-                  SphereReport& rep) {
+void check_coarse(const SimplifyResult& s, const std::vector<Vec3>& S, const Exec& exec, SphereReport& rep) {
   std::vector<Vec3> Sc;
   std::vector<int32_t> to_input;
   const TriMesh coarse = compact(s, to_input);
   for (int32_t v : to_input) Sc.push_back(S[v]);
-  rep.coarse_validity = validate_sphere_embedding(Sc, coarse.F, opt.exec);
+  rep.coarse_validity = validate_sphere_embedding(Sc, coarse.F, exec);
   require_valid(rep.coarse_validity, "the coarse embedding");
 }
 
 // 3.3.3: the vertex splits from the coarse embedding in S back to the full mesh, then the final
 // relaxation. Returns "" on success, else why a split found no valid position (S is then partial).
 std::string split_to_full(const TriMesh& mesh, const SimplifyResult& s, const SphereOptions& opt,
-                          std::vector<Vec3>& S, SphereReport& rep) {
+                          const Exec& exec, std::vector<Vec3>& S, SphereReport& rep) {
   rep.splits = rep.kernel_splits = rep.bisector_splits = rep.repaired_splits = 0;
   // Newest collapse first; relaxation each time the vertex count grows by relax_growth.
   Timer t;
@@ -161,7 +162,7 @@ std::string split_to_full(const TriMesh& mesh, const SimplifyResult& s, const Sp
     Timer tr;
     build_graph(m, g, row_of);
     rp.sweeps = static_cast<int32_t>(std::clamp<int64_t>(opt.relax_budget / alive, opt.relax_sweeps, 1000));
-    rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
+    rep.relax_moves += relax_sphere(S, g, rp, exec);
     relaxed_at = alive;
     relax_seconds += tr.seconds();
   };
@@ -204,19 +205,63 @@ std::string split_to_full(const TriMesh& mesh, const SimplifyResult& s, const Sp
     if (opt.relax && double(++alive) >= opt.relax_growth * double(relaxed_at) && i > 0) level_relax();
   }
   rep.t_splits = t.seconds() - relax_seconds;
-  rep.split_validity = validate_sphere_embedding(S, mesh.F, opt.exec);
+  rep.split_validity = validate_sphere_embedding(S, mesh.F, exec);
   require_valid(rep.split_validity, "the vertex splits");
 
   t.reset();
   if (opt.relax) {
     build_graph(m, g, row_of);
     rp.sweeps = opt.relax_iterations;
-    rep.relax_moves += relax_sphere(S, g, rp, opt.exec);
+    rep.relax_moves += relax_sphere(S, g, rp, exec);
   }
   rep.t_relax = relax_seconds + t.seconds();
-  rep.validity = validate_sphere_embedding(S, mesh.F, opt.exec);
+  rep.validity = validate_sphere_embedding(S, mesh.F, exec);
   require_valid(rep.validity, "the relaxation");
   return "";
+}
+
+SphereResult map_in_arena(const TriMesh& mesh, const SphereOptions& opt, const Exec& exec) {
+  Timer total;
+  SphereResult res;
+  SphereReport& rep = res.report;
+  const int32_t nv = mesh.num_vertices();
+  std::vector<Vec3>& S = res.S;
+  S.assign(nv, Vec3::Zero());
+
+  // 3.2: simplification with the paper's rule, capped for the flattening.
+  Timer t;
+  SimplifyResult s = simplify(mesh, opt.simplify);
+  if (s.vertices > opt.max_coarse) {
+    SimplifyOptions cap = opt.simplify;
+    cap.use_error_rule = false;
+    cap.target_vertices = opt.max_coarse;
+    simplify_further(s, cap);
+  }
+  rep.t_simplify = t.seconds();
+
+  // 3.3.1/3.3.2, or the guaranteed tetrahedron: when the flattening fails, or when a split from the
+  // flattened coarse mesh finds no valid position (the record is then simplified on to 4 vertices).
+  bool flattened = !opt.force_tetrahedron && flatten_coarse(s, opt, exec, S, rep);
+  if (opt.force_tetrahedron) rep.path_reason = "forced by option";
+  for (;;) {
+    if (flattened) {
+      rep.path = "paper";
+    } else {
+      rep.path = "tetrahedron fallback";
+      to_tetrahedron(s, opt, S, rep);
+    }
+    rep.coarse_vertices = s.vertices;
+    check_coarse(s, S, exec, rep);
+    const std::string failed = split_to_full(mesh, s, opt, exec, S, rep);
+    if (failed.empty()) break;
+    if (!flattened) throw Error("sphere map: " + failed);
+    rep.path_reason += "the splits from the flattened mesh failed: " + failed + "; ";
+    flattened = false;
+  }
+
+  rep.distortion = sphere_distortion(mesh.V, S, mesh.F, exec);
+  rep.t_total = total.seconds();
+  return res;
 }
 
 }  // namespace
@@ -262,48 +307,8 @@ nlohmann::json SphereReport::to_json() const {
             {"angle_mean", distortion.angle_mean}}}};
 }
 
-SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt) {
-  Timer total;
-  SphereResult res;
-  SphereReport& rep = res.report;
-  const int32_t nv = mesh.num_vertices();
-  std::vector<Vec3>& S = res.S;
-  S.assign(nv, Vec3::Zero());
-
-  // 3.2: simplification with the paper's rule, capped for the flattening.
-  Timer t;
-  SimplifyResult s = simplify(mesh, opt.simplify);
-  if (s.vertices > opt.max_coarse) {
-    SimplifyOptions cap = opt.simplify;
-    cap.use_error_rule = false;
-    cap.target_vertices = opt.max_coarse;
-    simplify_further(s, cap);
-  }
-  rep.t_simplify = t.seconds();
-
-  // 3.3.1/3.3.2, or the guaranteed tetrahedron: when the flattening fails, or when a split from the
-  // flattened coarse mesh finds no valid position (the record is then simplified on to 4 vertices).
-  bool flattened = !opt.force_tetrahedron && flatten_coarse(s, opt, S, rep);
-  if (opt.force_tetrahedron) rep.path_reason = "forced by option";
-  for (;;) {
-    if (flattened) {
-      rep.path = "paper";
-    } else {
-      rep.path = "tetrahedron fallback";
-      to_tetrahedron(s, opt, S, rep);
-    }
-    rep.coarse_vertices = s.vertices;
-    check_coarse(s, S, opt, rep);
-    const std::string failed = split_to_full(mesh, s, opt, S, rep);
-    if (failed.empty()) break;
-    if (!flattened) throw Error("sphere map: " + failed);
-    rep.path_reason += "the splits from the flattened mesh failed: " + failed + "; ";
-    flattened = false;
-  }
-
-  rep.distortion = sphere_distortion(mesh.V, S, mesh.F, opt.exec);
-  rep.t_total = total.seconds();
-  return res;
+SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt, const Exec& exec) {
+  return with_threads(exec, [&] { return map_in_arena(mesh, opt, exec); });
 }
 
 }  // namespace mm

@@ -42,7 +42,6 @@ struct SphereOptions {
   int32_t relax_iterations = 10;     // final sweeps at full resolution
   int32_t split_relax_rounds = 2;    // after each split: moves of the two split vertices
   RelaxTarget relax_target = RelaxTarget::Area;
-  Exec exec;
 };
 
 struct SphereReport {
@@ -69,7 +68,7 @@ struct SphereResult {
 
 // mesh: validated (closed, 2-manifold, genus 0, every vertex referenced), PCA-normalized, outward CCW.
 // Throws mm::Error if the mesh cannot be simplified to a tetrahedron or a split cannot be placed.
-SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt = {});
+SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt, const Exec& exec);
 
 // The guaranteed coarse embedding: the 4 vertices of a tetrahedron mesh F (4 faces) at a regular
 // tetrahedron's corners, oriented so that all faces are positive. S is indexed like F's vertex ids.

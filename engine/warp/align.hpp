@@ -45,6 +45,6 @@ struct AlignReport {
 // alone when max_moebius is 0 or there are fewer than 4 pairs.
 AlignReport align_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src,
                              const std::vector<Vec3>& S_tgt, const std::vector<FeaturePair>& pairs,
-                             double max_moebius, const Exec& exec = {});
+                             double max_moebius, const Exec& exec);
 
 }  // namespace mm

@@ -19,6 +19,6 @@ namespace mm {
 // S: a valid embedding of the closed mesh (V3, F); pinned: vertex ids that keep their position.
 // Returns the number of accepted moves.
 int64_t relax_pinned(std::vector<Vec3>& S, const std::vector<Vec3>& V3, const std::vector<Tri>& F,
-                     const std::vector<int32_t>& pinned, int32_t sweeps, const Exec& exec = {});
+                     const std::vector<int32_t>& pinned, int32_t sweeps, const Exec& exec);
 
 }  // namespace mm

@@ -190,7 +190,7 @@ bool drag_control(std::vector<Vec3>& S, MeshRings& m, int32_t v, const Vec3& g, 
 // false only when the step folds over and the caller may still halve (`may_halve`).
 bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector<int32_t>& ctrl,
                const std::vector<Vec3>& goal, int64_t left, bool may_halve, const WarpOptions& opt,
-               const char* side, MeshRings& m, RbfField& field, std::vector<Vec3>& next, std::vector<Vec3>& c,
+               const Exec& exec, const char* side, MeshRings& m, RbfField& field, std::vector<Vec3>& next, std::vector<Vec3>& c,
                std::vector<Vec3>& d, std::vector<Vec3>& aim, std::vector<uint8_t>& held, MeshWarpReport& rep) {
   const size_t n = ctrl.size();
   const int64_t hold_limit = opt.max_held_fraction > 0.0
@@ -202,14 +202,14 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
     d[i] = aim[i] - c[i];
   }
   rbf_fit(c, d, field, opt.degree);
-  const double moved = rbf_displace(field, S, next, opt.exec);
+  const double moved = rbf_displace(field, S, next, exec);
   for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
   // Per step only the signs (positions stay on the sphere by construction); the whole validity, the
   // degree included, is checked once at the end of the warp.
-  bool ok = all_faces_positive(next, F, opt.exec);
+  bool ok = all_faces_positive(next, F, exec);
   int64_t count = 0;
   if (!ok && hold_limit > 0 && hold_folded(S, next, F, m.R, held, m.queue, hold_limit, count)) {
-    ok = all_faces_positive(next, F, opt.exec);
+    ok = all_faces_positive(next, F, exec);
     if (ok) {
       ++rep.repaired_steps;
       rep.held_vertices += count;
@@ -218,25 +218,25 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
   if (ok) {
     S.swap(next);
     if (count > 0) {  // the held vertices go on vertex by vertex toward their proposal (next: scratch)
-      rbf_displace(field, S, next, opt.exec);
+      rbf_displace(field, S, next, exec);
       for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
       for (size_t v = 0; v < S.size(); ++v)
         if (!held[v]) next[v] = S[v];
-      rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, opt.exec);
+      rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, exec);
     }
   } else if (may_halve) {
     return false;
   } else {
     // Validity by construction: single-vertex moves whose stars stay positive.
-    if (count > 0) rbf_displace(field, S, next, opt.exec);  // undo the holding: the full proposal again
+    if (count > 0) rbf_displace(field, S, next, exec);  // undo the holding: the full proposal again
     for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
     ++rep.vertex_steps;
-    rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, opt.exec);
+    rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, exec);
     std::vector<int32_t> stuck;
     for (size_t i = 0; i < n; ++i)
       if (S[ctrl[i]] != next[ctrl[i]]) stuck.push_back(ctrl[i]);
     if (!stuck.empty()) rep.relax_moves += relax_around(S, m, stuck, 6);
-    if (!all_faces_positive(S, F, opt.exec))  // cannot happen (every move kept its star positive)
+    if (!all_faces_positive(S, F, exec))  // cannot happen (every move kept its star positive)
       throw Error(std::string("warp: the ") + side + " embedding has a non-positive face after a vertex-by-vertex step");
   }
   ++rep.steps;
@@ -246,7 +246,7 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
 
 void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector<int32_t>& ctrl,
               const std::vector<Vec3>& goal, const std::vector<FeaturePair>& pairs, const WarpOptions& opt,
-              const char* side, MeshWarpReport& rep) {
+              const Exec& exec, const char* side, MeshWarpReport& rep) {
   const size_t n = ctrl.size();
   const int32_t nv = static_cast<int32_t>(S.size());
   MeshRings m;
@@ -268,7 +268,7 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
   int64_t left = opt.steps;  // steps left at the current step size
   try {
     while (left > 0) {
-      if (warp_step(S, F, ctrl, goal, left, rep.retries < opt.max_retries, opt, side, m, field, next, c, d, aim,
+      if (warp_step(S, F, ctrl, goal, left, rep.retries < opt.max_retries, opt, exec, side, m, field, next, c, d, aim,
                     held, rep)) {
         --left;
         continue;
@@ -305,7 +305,7 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
     // Rounds of 8 short steps (8, 7, .., 1 steps left) from where the controls are: gentle fields; every
     // 8th round, each unfinished control is dragged through its 4-ring.
     try {
-      warp_step(S, F, ctrl, goal, 8 - rep.finishing_rounds % 8, false, opt, side, m, field, next, c, d, aim, held,
+      warp_step(S, F, ctrl, goal, 8 - rep.finishing_rounds % 8, false, opt, exec, side, m, field, next, c, d, aim, held,
                 rep);
     } catch (const Error& e) {  // the field cannot be fitted (controls dragged together); S is unchanged
       if (opt.strict) throw;
@@ -321,7 +321,7 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
         }
     // Signs only (cannot fail: every move kept its star positive); the whole validity, the degree
     // included, is checked once at the end of the warp.
-    if (!all_faces_positive(S, F, opt.exec))
+    if (!all_faces_positive(S, F, exec))
       throw Error(std::string("warp: the ") + side + " embedding has a non-positive face after a finishing round");
   }
 }
@@ -329,6 +329,103 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
 void check_valid(const std::vector<Vec3>& S, const std::vector<Tri>& F, const Exec& exec, const char* what) {
   const SphereValidity v = validate_sphere_embedding(S, F, exec);
   if (!v.ok()) throw InputError(std::string("warp: ") + what + " is not a valid spherical embedding: " + v.summary());
+}
+
+WarpReport warp_in_arena(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src, std::vector<Vec3>& S_tgt,
+                         const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
+                         const WarpOptions& opt, const Exec& exec) {
+  const Timer timer;
+  if (!(opt.radius > 0.0)) throw InputError("warp: radius must be > 0, got " + std::to_string(opt.radius));
+  if (opt.steps < 1 || opt.steps > 1000)
+    throw InputError("warp: steps must be in 1..1000, got " + std::to_string(opt.steps));
+  if (!(opt.max_held_fraction >= 0.0 && opt.max_held_fraction <= 1.0))
+    throw InputError("warp: max_held_fraction must be in [0, 1], got " + std::to_string(opt.max_held_fraction));
+  if (opt.degree != 0 && opt.degree != 1)
+    throw InputError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
+  if (opt.finishing_rounds < 0 || opt.finishing_rounds > 1000)
+    throw InputError("warp: finishing_rounds must be in 0..1000, got " + std::to_string(opt.finishing_rounds));
+  if (!(opt.max_moebius >= 0.0 && opt.max_moebius <= 0.95))
+    throw InputError("warp: max_moebius must be in [0, 0.95], got " + std::to_string(opt.max_moebius));
+  if (opt.max_retries < 0 || opt.max_retries > 20)
+    throw InputError("warp: max_retries must be in 0..20, got " + std::to_string(opt.max_retries));
+  const size_t n = pairs.size();
+  for (size_t i = 0; i < n; ++i) {
+    const FeaturePair& p = pairs[i];
+    const std::string at = "warp: pair " + std::to_string(i) + " (\"" + p.name + "\"): ";
+    if (p.source < 0 || static_cast<size_t>(p.source) >= S_src.size())
+      throw InputError(at + "source vertex " + std::to_string(p.source) + " out of range [0, " +
+                       std::to_string(S_src.size() - 1) + "]");
+    if (p.target < 0 || static_cast<size_t>(p.target) >= S_tgt.size())
+      throw InputError(at + "target vertex " + std::to_string(p.target) + " out of range [0, " +
+                       std::to_string(S_tgt.size() - 1) + "]");
+    for (size_t j = 0; j < i; ++j)
+      if (pairs[j].source == p.source || pairs[j].target == p.target)
+        throw InputError(at + "shares a vertex with pair " + std::to_string(j) + " (\"" + pairs[j].name + "\")");
+  }
+  check_valid(S_src, F_src, exec, "the source sphere");
+  check_valid(S_tgt, F_tgt, exec, "the target sphere");
+
+  WarpReport rep;
+  rep.pairs = static_cast<int32_t>(n);
+  rep.radius = opt.radius;
+  rep.degree = opt.degree;
+  if (opt.align)
+    rep.align = align_embeddings(S_src, F_src, S_tgt, pairs, opt.max_moebius, exec);
+  else
+    rep.align.note = "alignment disabled";
+
+  std::vector<int32_t> cs(n), ct(n);
+  std::vector<Vec3> goal(n);
+  for (size_t i = 0; i < n; ++i) {
+    cs[i] = pairs[i].source;
+    ct[i] = pairs[i].target;
+    const Vec3 sum = S_src[cs[i]] + S_tgt[ct[i]];
+    if (!(sum.norm() > 1e-9))
+      throw InputError("warp: pair " + std::to_string(i) + " (\"" + pairs[i].name +
+                       "\"): source and target are antipodal on the spheres; the midpoint is undefined");
+    goal[i] = snap_to_sphere(sum);
+  }
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      const double ds = (S_src[cs[i]] - S_src[cs[j]]).norm(), dt = (S_tgt[ct[i]] - S_tgt[ct[j]]).norm(),
+                   dm = (goal[i] - goal[j]).norm();
+      // Rule: a side whose two controls are within 1e-3 of each other, or must move apart or together by
+      // a factor over 4, is likely to fold over (the triangles between them cannot follow).
+      const double stretch = std::max({dm / std::max(ds, 1e-300), ds / std::max(dm, 1e-300),
+                                       dm / std::max(dt, 1e-300), dt / std::max(dm, 1e-300)});
+      if (std::min({ds, dt, dm}) < 1e-3 || stretch > 4.0) {
+        std::ostringstream s;
+        s << "pairs " << i << " (\"" << pairs[i].name << "\") and " << j << " (\"" << pairs[j].name
+          << "\") are " << ds << " apart on the source sphere, " << dt << " on the target, " << dm
+          << " at their goals: the warp must stretch or compress between them by a factor " << stretch
+          << " and may fold over";
+        rep.warnings.push_back(s.str());
+      }
+    }
+
+  if (n > 0)  // the two sides move toward the same fixed goals: independent, side by side
+    mm::parallel_invoke(
+        exec, [&] { warp_one(S_src, F_src, cs, goal, pairs, opt, exec, "source", rep.source); },
+        [&] { warp_one(S_tgt, F_tgt, ct, goal, pairs, opt, exec, "target", rep.target); });
+  for (size_t i = 0; i < n; ++i) {
+    const double r = (S_src[cs[i]] - S_tgt[ct[i]]).norm();
+    rep.max_residual = std::max(rep.max_residual, r);
+    if (S_src[cs[i]] == goal[i] && S_tgt[ct[i]] == goal[i]) {
+      S_src[cs[i]] = S_tgt[ct[i]] = goal[i];
+    } else {  // a pair left short (lenient mode): no snap, which could fold its stars
+      rep.final_residual = std::max(rep.final_residual, r);
+    }
+  }
+  for (const MeshWarpReport* m : {&rep.source, &rep.target})
+    rep.warnings.insert(rep.warnings.end(), m->unmet.begin(), m->unmet.end());
+  for (const auto& [S, F, what] : {std::tuple{&S_src, &F_src, "source"}, std::tuple{&S_tgt, &F_tgt, "target"}}) {
+    const SphereValidity v = validate_sphere_embedding(*S, *F, exec);
+    if (!v.ok())
+      throw Error(std::string("warp: the ") + what + " embedding is invalid after the final snap of the pairs: " +
+                  v.summary());
+  }
+  rep.seconds = timer.seconds();
+  return rep;
 }
 
 }  // namespace
@@ -365,99 +462,8 @@ nlohmann::json WarpReport::to_json() const {
 
 WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src, std::vector<Vec3>& S_tgt,
                            const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
-                           const WarpOptions& opt) {
-  const Timer timer;
-  if (!(opt.radius > 0.0)) throw InputError("warp: radius must be > 0, got " + std::to_string(opt.radius));
-  if (opt.steps < 1 || opt.steps > 1000)
-    throw InputError("warp: steps must be in 1..1000, got " + std::to_string(opt.steps));
-  if (!(opt.max_held_fraction >= 0.0 && opt.max_held_fraction <= 1.0))
-    throw InputError("warp: max_held_fraction must be in [0, 1], got " + std::to_string(opt.max_held_fraction));
-  if (opt.degree != 0 && opt.degree != 1)
-    throw InputError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
-  if (opt.finishing_rounds < 0 || opt.finishing_rounds > 1000)
-    throw InputError("warp: finishing_rounds must be in 0..1000, got " + std::to_string(opt.finishing_rounds));
-  if (!(opt.max_moebius >= 0.0 && opt.max_moebius <= 0.95))
-    throw InputError("warp: max_moebius must be in [0, 0.95], got " + std::to_string(opt.max_moebius));
-  if (opt.max_retries < 0 || opt.max_retries > 20)
-    throw InputError("warp: max_retries must be in 0..20, got " + std::to_string(opt.max_retries));
-  const size_t n = pairs.size();
-  for (size_t i = 0; i < n; ++i) {
-    const FeaturePair& p = pairs[i];
-    const std::string at = "warp: pair " + std::to_string(i) + " (\"" + p.name + "\"): ";
-    if (p.source < 0 || static_cast<size_t>(p.source) >= S_src.size())
-      throw InputError(at + "source vertex " + std::to_string(p.source) + " out of range [0, " +
-                       std::to_string(S_src.size() - 1) + "]");
-    if (p.target < 0 || static_cast<size_t>(p.target) >= S_tgt.size())
-      throw InputError(at + "target vertex " + std::to_string(p.target) + " out of range [0, " +
-                       std::to_string(S_tgt.size() - 1) + "]");
-    for (size_t j = 0; j < i; ++j)
-      if (pairs[j].source == p.source || pairs[j].target == p.target)
-        throw InputError(at + "shares a vertex with pair " + std::to_string(j) + " (\"" + pairs[j].name + "\")");
-  }
-  check_valid(S_src, F_src, opt.exec, "the source sphere");
-  check_valid(S_tgt, F_tgt, opt.exec, "the target sphere");
-
-  WarpReport rep;
-  rep.pairs = static_cast<int32_t>(n);
-  rep.radius = opt.radius;
-  rep.degree = opt.degree;
-  if (opt.align)
-    rep.align = align_embeddings(S_src, F_src, S_tgt, pairs, opt.max_moebius, opt.exec);
-  else
-    rep.align.note = "alignment disabled";
-
-  std::vector<int32_t> cs(n), ct(n);
-  std::vector<Vec3> goal(n);
-  for (size_t i = 0; i < n; ++i) {
-    cs[i] = pairs[i].source;
-    ct[i] = pairs[i].target;
-    const Vec3 sum = S_src[cs[i]] + S_tgt[ct[i]];
-    if (!(sum.norm() > 1e-9))
-      throw InputError("warp: pair " + std::to_string(i) + " (\"" + pairs[i].name +
-                       "\"): source and target are antipodal on the spheres; the midpoint is undefined");
-    goal[i] = snap_to_sphere(sum);
-  }
-  for (size_t i = 0; i < n; ++i)
-    for (size_t j = i + 1; j < n; ++j) {
-      const double ds = (S_src[cs[i]] - S_src[cs[j]]).norm(), dt = (S_tgt[ct[i]] - S_tgt[ct[j]]).norm(),
-                   dm = (goal[i] - goal[j]).norm();
-      // Rule: a side whose two controls are within 1e-3 of each other, or must move apart or together by
-      // a factor over 4, is likely to fold over (the triangles between them cannot follow).
-      const double stretch = std::max({dm / std::max(ds, 1e-300), ds / std::max(dm, 1e-300),
-                                       dm / std::max(dt, 1e-300), dt / std::max(dm, 1e-300)});
-      if (std::min({ds, dt, dm}) < 1e-3 || stretch > 4.0) {
-        std::ostringstream s;
-        s << "pairs " << i << " (\"" << pairs[i].name << "\") and " << j << " (\"" << pairs[j].name
-          << "\") are " << ds << " apart on the source sphere, " << dt << " on the target, " << dm
-          << " at their goals: the warp must stretch or compress between them by a factor " << stretch
-          << " and may fold over";
-        rep.warnings.push_back(s.str());
-      }
-    }
-
-  if (n > 0)  // the two sides move toward the same fixed goals: independent, side by side
-    mm::parallel_invoke(
-        opt.exec.serial, [&] { warp_one(S_src, F_src, cs, goal, pairs, opt, "source", rep.source); },
-        [&] { warp_one(S_tgt, F_tgt, ct, goal, pairs, opt, "target", rep.target); });
-  for (size_t i = 0; i < n; ++i) {
-    const double r = (S_src[cs[i]] - S_tgt[ct[i]]).norm();
-    rep.max_residual = std::max(rep.max_residual, r);
-    if (S_src[cs[i]] == goal[i] && S_tgt[ct[i]] == goal[i]) {
-      S_src[cs[i]] = S_tgt[ct[i]] = goal[i];
-    } else {  // a pair left short (lenient mode): no snap, which could fold its stars
-      rep.final_residual = std::max(rep.final_residual, r);
-    }
-  }
-  for (const MeshWarpReport* m : {&rep.source, &rep.target})
-    rep.warnings.insert(rep.warnings.end(), m->unmet.begin(), m->unmet.end());
-  for (const auto& [S, F, what] : {std::tuple{&S_src, &F_src, "source"}, std::tuple{&S_tgt, &F_tgt, "target"}}) {
-    const SphereValidity v = validate_sphere_embedding(*S, *F, opt.exec);
-    if (!v.ok())
-      throw Error(std::string("warp: the ") + what + " embedding is invalid after the final snap of the pairs: " +
-                  v.summary());
-  }
-  rep.seconds = timer.seconds();
-  return rep;
+                           const WarpOptions& opt, const Exec& exec) {
+  return with_threads(exec, [&] { return warp_in_arena(S_src, F_src, S_tgt, F_tgt, pairs, opt, exec); });
 }
 
 }  // namespace mm

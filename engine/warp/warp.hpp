@@ -58,7 +58,6 @@ struct WarpOptions {
   double max_moebius = 0.6;  // |a| of the zoom at most: expansion (1 + |a|) / (1 - |a|) = 4 (0: rotation only)
   bool strict = false;       // throw when a pair cannot reach its goal; otherwise the embeddings stay
                              // valid, the pair is left apart (final_residual) and a warning says so
-  Exec exec;
 };
 
 struct MeshWarpReport {
@@ -95,6 +94,6 @@ struct WarpReport {
 // antipodal pair), mm::Error if a pair cannot reach its goal within the finishing rounds.
 WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src, std::vector<Vec3>& S_tgt,
                            const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
-                           const WarpOptions& opt);
+                           const WarpOptions& opt, const Exec& exec);
 
 }  // namespace mm
