@@ -1,6 +1,7 @@
 // metamorph: morph between two closed genus-0 triangle meshes (Mocanu & Zaharia, "A Complete Framework
-// for 3D Mesh Morphing"). This file only dispatches to the subcommands and maps errors to exit codes:
-// 0 success, 1 unreadable input or failure, 2 invalid input.
+// for 3D Mesh Morphing"). This file only dispatches to the subcommands and maps errors to exit codes
+// (mm::error_kind): 0 success, 1 unreadable input or a failed stage, 2 invalid input, 64 invalid option or
+// usage, 70 internal error.
 #include <unistd.h>
 
 #include <algorithm>
@@ -63,17 +64,13 @@ int main(int argc, char** argv) {
   try {
     if (argc == 1) return run_default();
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const mm::InputError& e) {
-    std::cerr << "metamorph: invalid input: " << e.what() << "\n";
-    return 2;
-  } catch (const mm::Error& e) {
-    std::cerr << "metamorph: error: " << e.what() << "\n";
-    return 1;
+  } catch (const CLI::ParseError& e) {  // --help is one too (exit code 0)
+    return app.exit(e) == 0 ? 0 : mm::kExitUsage;
   } catch (const std::exception& e) {
-    std::cerr << "metamorph: internal error: " << e.what() << "\n";
-    return 1;
+    const mm::ErrorKind kind = mm::error_kind(e);
+    std::cerr << "metamorph: " << kind.label << (kind.status == mm::kExitInternal ? " (a bug, please report it)" : "") << ": "
+              << e.what() << "\n";
+    return kind.status;
   }
   if (app.get_subcommands().empty()) {
     std::cout << app.help();

@@ -34,6 +34,7 @@ struct RbfField {
   std::vector<Vec3> alpha;    // coefficients alpha_i (one 3-vector per center)
   Vec3 a0 = Vec3::Zero();     // polynomial P(p) = a0 + A p
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  bool linear = false;        // A was fitted (the linear polynomial); false: the constant a0 only
   // Culling grid (rbf_build_cells): grid^3 cells over [-1, 1]^3, cell k lists
   // cell_centers[cell_offset[k] .. cell_offset[k+1]); the extra last cell lists every center.
   int32_t grid = 0;

@@ -1,6 +1,7 @@
 // Paper 3.3.3 support: dynamic halfedge connectivity for the vertex split sequence (see split_mesh.hpp).
 #include "kernels/split_mesh.hpp"
 
+#include <cassert>
 #include <string>
 
 #include "engine/core/error.hpp"
@@ -22,12 +23,14 @@ SplitMesh make_split_mesh(const std::vector<Tri>& F, int32_t num_vertices, size_
 }
 
 void split_vertex(SplitMesh& m, int32_t r, int32_t k, const int32_t* y, int32_t j) {
+  assert(r >= 0 && r < static_cast<int32_t>(m.out.size()) && m.out[r] < 0 && "r must not be in the mesh yet");
+  assert(k >= 0 && k < static_cast<int32_t>(m.out.size()) && m.out[k] >= 0 && j >= 2);
   // Halfedge k -> y_1, in face (k, y_1, y_2).
   int32_t h = m.out[k];
   for (int guard = 0; m.to(h) != y[0]; ++guard) {
     h = m.ccw(h);
     if (guard > 1 << 20 || h < 0)
-      throw Error("vertex split " + std::to_string(r) + ": no edge (" + std::to_string(k) + ", " +
+      throw InternalError("vertex split " + std::to_string(r) + ": no edge (" + std::to_string(k) + ", " +
                   std::to_string(y[0]) + ")");
   }
   const int32_t first = h;  // becomes r -> y_1

@@ -223,14 +223,14 @@ TEST(GenShapes, ErrorsNameTheProblem) {
   try {
     make_shape("cube", 0);
     FAIL() << "no error for an unknown shape";
-  } catch (const InputError& e) {
+  } catch (const OptionError& e) {
     EXPECT_NE(std::string(e.what()).find("unknown shape 'cube'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("octopus"), std::string::npos) << e.what();
   }
   try {
     make_hand(10);
     FAIL() << "no error for a too low resolution";
-  } catch (const InputError& e) {
+  } catch (const OptionError& e) {
     EXPECT_NE(std::string(e.what()).find("resolution 10 is below 48"), std::string::npos) << e.what();
   }
   TriMesh open = make_icosphere(1);

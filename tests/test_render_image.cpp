@@ -152,7 +152,7 @@ TEST(RenderImage, TilesAndErrors) {
   EXPECT_THROW(mesh_box(TriMesh{}), InputError);
   RenderOptions zero = small(View::iso);
   zero.width = 0;
-  EXPECT_THROW(render_image(sphere, mesh_box(sphere), zero, Exec{}), InputError);
+  EXPECT_THROW(render_image(sphere, mesh_box(sphere), zero, Exec{}), OptionError);
   RenderOptions other = small(View::iso);
   other.width = 50;
   EXPECT_THROW(tile_images({a, render_image(sphere, mesh_box(sphere), other, Exec{})}, 2), InputError);

@@ -164,8 +164,8 @@ TEST(Simplify, ReplayRejectsMismatchedRecord) {
   const TriMesh m = normalized_blob(2);
   SimplifyResult s = simplify(m, to_count(50));
   s.F = m.F;
-  EXPECT_THROW(replay_splits(s), Error);
-  EXPECT_THROW(replay_splits(s, s.record.size() + 1), Error);
+  EXPECT_THROW(replay_splits(s), InternalError);
+  EXPECT_THROW(replay_splits(s, s.record.size() + 1), InternalError);
 }
 
 TEST(Simplify, TopologyCheckerCatchesDefects) {

@@ -84,6 +84,7 @@ TEST(RbfFit, InterpolatesAndSatisfiesSideConditions) {
       } else {
         EXPECT_EQ(f.A.norm(), 0.0);  // constant polynomial below 4 controls
       }
+      EXPECT_EQ(f.linear, nc >= 4);
     }
   }
 }
@@ -92,7 +93,7 @@ TEST(RbfFit, CoincidentControlsAreRefused) {
   const std::vector<Vec3> c = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 0, 0)};
   const std::vector<Vec3> d = {Vec3(0, 0, 0.1), Vec3(0, 0, 0), Vec3(0, 0, -0.1)};
   RbfField f;
-  EXPECT_THROW(rbf_fit(c, d, f), Error);
+  EXPECT_THROW(rbf_fit(c, d, f), SingularFit);
 }
 
 TEST(RbfEval, CullingAddsExactlyTheSameTerms) {

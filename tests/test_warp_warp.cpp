@@ -79,6 +79,14 @@ TEST(Warp, TwoPairsUseTheConstantPolynomial) {
   c.pairs.resize(2);
   const WarpReport rep = warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, WarpOptions{}, Exec{});
   expect_met(c, rep);
+  EXPECT_GT(rep.source.steps, 0);
+  EXPECT_EQ(rep.source.linear_steps, 0);
+  EXPECT_EQ(rep.target.linear_steps, 0);
+  // Seven pairs spread over the sphere: every step has the linear polynomial (eq. 2's a0 + A p).
+  Case d = make_case(2, 0.3, 0.0);
+  const WarpReport all = warp_embeddings(d.Sa, d.a.F, d.Sb, d.b.F, d.pairs, WarpOptions{}, Exec{});
+  EXPECT_GT(all.source.steps, 0);
+  EXPECT_EQ(all.source.linear_steps, all.source.steps);
 }
 
 TEST(Warp, FoldOversTriggerSmallerSteps) {
@@ -178,19 +186,23 @@ TEST(Warp, SerialEqualsParallelAndRepeats) {
   }
 }
 
+// Bad pairs and embeddings are invalid input (exit 2), bad options option errors (exit 64).
 TEST(Warp, BadPairsAndOptionsAreRefused) {
   auto message = [](Case c, const WarpOptions& opt) -> std::string {
     try {
       warp_embeddings(c.Sa, c.a.F, c.Sb, c.b.F, c.pairs, opt, Exec{});
     } catch (const InputError& e) {
-      return e.what();
+      return std::string("input: ") + e.what();
+    } catch (const OptionError& e) {
+      return std::string("option: ") + e.what();
     }
     return "no error";
   };
   const Case c = make_case(5, 0.3, 0.0);
   Case bad = c;
   bad.pairs[2].target = static_cast<int32_t>(c.Sb.size());
-  EXPECT_NE(message(bad, {}).find("pair 2 (\"f2\"): target vertex 642 out of range [0, 641]"), std::string::npos)
+  EXPECT_NE(message(bad, {}).find("input: warp: pair 2 (\"f2\"): target vertex 642 out of range [0, 641]"),
+            std::string::npos)
       << message(bad, {});
   bad = c;
   bad.pairs[4].source = bad.pairs[1].source;
@@ -208,8 +220,8 @@ TEST(Warp, BadPairsAndOptionsAreRefused) {
   EXPECT_NE(message(bad, no_align).find("antipodal"), std::string::npos) << message(bad, no_align);
   WarpOptions o;
   o.steps = 0;
-  EXPECT_NE(message(c, o).find("steps must be in 1..1000, got 0"), std::string::npos);
+  EXPECT_NE(message(c, o).find("option: warp: steps must be in 1..1000, got 0"), std::string::npos);
   o = {};
   o.radius = -1.0;
-  EXPECT_NE(message(c, o).find("radius must be > 0"), std::string::npos);
+  EXPECT_NE(message(c, o).find("option: warp: radius must be > 0"), std::string::npos);
 }

@@ -113,7 +113,7 @@ TriMesh polygonize_checked(const Blend& blend, int res, const std::string& what)
 
 void require_res(int res, int min_res, const char* name) {
   if (res < min_res)
-    throw InputError(std::string(name) + ": resolution " + std::to_string(res) + " is below " +
+    throw OptionError(std::string(name) + ": resolution " + std::to_string(res) + " is below " +
                      std::to_string(min_res));
 }
 
@@ -195,7 +195,7 @@ TriMesh make_octopus(int res) {
 TriMesh make_spiky_blob(int res, int spikes) {
   require_res(res, 48, "make_spiky_blob");
   if (spikes < 1 || spikes > 400)
-    throw InputError("make_spiky_blob: " + std::to_string(spikes) + " spikes, expected 1..400");
+    throw OptionError("make_spiky_blob: " + std::to_string(spikes) + " spikes, expected 1..400");
   const double rmin = 0.75 * 4.6 / res;
   Blend b;
   b.base = [](const Vec3& q) { return q.norm() - 1.0; };

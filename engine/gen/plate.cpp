@@ -32,7 +32,7 @@ std::vector<double> axis_coords(double inner, double r, int flat, int bands) {
 
 TriMesh make_thin_plate(int res) {
   if (res < 2 || res > 8192)
-    throw InputError("make_thin_plate: resolution " + std::to_string(res) + " is outside 2..8192");
+    throw OptionError("make_thin_plate: resolution " + std::to_string(res) + " is outside 2..8192");
   const double r = 0.01;
   const Vec3 inner(0.49, 0.49, 0.0);
   const int bands = std::max(1, (res + 20) / 40);

@@ -26,7 +26,7 @@ TriMesh make_shape(const std::string& name, int res) {
     if (!list.empty()) list += ", ";
     list += n;
   }
-  throw InputError("unknown shape '" + name + "' (known: " + list + ")");
+  throw OptionError("unknown shape '" + name + "' (known: " + list + ")");
 }
 
 }  // namespace mm

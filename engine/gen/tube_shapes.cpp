@@ -17,7 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 void require_around(int res, const char* name) {
   if (res < 6 || res > 4096)
-    throw InputError(std::string(name) + ": resolution " + std::to_string(res) + " is outside 6..4096");
+    throw OptionError(std::string(name) + ": resolution " + std::to_string(res) + " is outside 6..4096");
 }
 }  // namespace
 
@@ -34,7 +34,7 @@ TriMesh make_icosahedron() {
 
 TriMesh make_icosphere(int levels) {
   if (levels < 0 || levels > 9)
-    throw InputError("make_icosphere: " + std::to_string(levels) + " levels, expected 0..9");
+    throw OptionError("make_icosphere: " + std::to_string(levels) + " levels, expected 0..9");
   TriMesh mesh = make_icosahedron();
   for (Vec3& p : mesh.V) p.normalize();
   for (int l = 0; l < levels; ++l) {
@@ -64,7 +64,7 @@ TriMesh make_u_capsule(int res) {
 TriMesh make_spiral_tube(int res, double turns) {
   require_around(res, "make_spiral_tube");
   if (!(turns >= 0.5 && turns <= 64.0))
-    throw InputError("make_spiral_tube: " + std::to_string(turns) + " turns, expected 0.5..64");
+    throw OptionError("make_spiral_tube: " + std::to_string(turns) + " turns, expected 0.5..64");
   const double pitch = 0.6, c = pitch / (2.0 * kPi), speed = std::sqrt(1.0 + c * c);
   auto curve = [=](double s) -> Vec3 {
     const double a = s / speed;

@@ -79,8 +79,9 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
 
 // Morphs SOURCE into TARGET and writes out_dir (see README: meta_source.obj, meta_target.obj,
 // sphere_source.obj, sphere_target.obj, frames/frame_NNNN.obj, report.json). Returns the report.
-// Throws mm::ReadError / mm::InputError for bad inputs and mm::Error when a stage cannot finish; nothing
-// is left at out_dir then.
+// Throws mm::ReadError / mm::InputError for bad inputs, mm::OptionError for bad options, mm::Error when a
+// stage cannot finish (a full disk included) and mm::InternalError for a broken invariant; nothing is left
+// at out_dir then.
 nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
                            const Exec& exec, const std::filesystem::path& out_dir, const ProgressFn& progress = {});
 

@@ -202,7 +202,7 @@ struct Renderer {
 
 Image render_in_arena(const TriMesh& mesh, const Box& frame, const RenderOptions& opt, const Exec& exec) {
   if (opt.width <= 0 || opt.height <= 0)
-    throw InputError("render: image size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) +
+    throw OptionError("render: image size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) +
                      " is not positive");
   check_mesh(mesh);
   if (!frame.lo.allFinite() || !frame.hi.allFinite()) throw InputError("render: the frame box is not finite");

@@ -19,7 +19,7 @@ uint64_t key(int32_t a, int32_t b) {
 
 std::vector<Tri> replay_splits(const SimplifyResult& s, size_t stop_at) {
   const CollapseRecord& rec = s.record;
-  if (stop_at > rec.size()) throw Error("replay_splits: stop_at is past the end of the record");
+  if (stop_at > rec.size()) throw InternalError("replay_splits: stop_at is past the end of the record");
   std::vector<Tri> F = s.F;
   F.reserve(F.size() + 2 * (rec.size() - stop_at));
   // Directed edge a -> b to the face holding it.
@@ -36,7 +36,7 @@ std::vector<Tri> replay_splits(const SimplifyResult& s, size_t stop_at) {
     for (int32_t m = 1; m < j; ++m) {
       const auto it = edge_face.find(key(y[m], y[m + 1]));
       if (it == edge_face.end())
-        throw Error("replay_splits: faces do not match the record at collapse " + std::to_string(i));
+        throw InternalError("replay_splits: faces do not match the record at collapse " + std::to_string(i));
       Tri& t = F[it->second];
       edge_face.erase(key(k, y[m]));
       edge_face.erase(key(y[m + 1], k));

@@ -190,7 +190,7 @@ bool flatten_in_arena(const TriMesh& coarse, const FlattenOptions& opt, const Ex
         throw InputError("flatten_to_sphere: face " + std::to_string(f) + " references vertex " +
                          std::to_string(v) + " of " + std::to_string(n));
   if (!(opt.dist >= 0.0) || opt.check_every < 0 || opt.max_iterations < 0)
-    throw InputError("flatten_to_sphere: dist, check_every and max_iterations must be >= 0");
+    throw OptionError("flatten_to_sphere: dist, check_every and max_iterations must be >= 0");
   double volume = 0.0;
   for (const Tri& t : coarse.F) volume += coarse.V[t[0]].dot(coarse.V[t[1]].cross(coarse.V[t[2]]));
   if (!(volume > 0.0))

@@ -27,7 +27,7 @@ std::string fmt(double x) {
 }
 
 void require_valid(const SphereValidity& v, const char* stage) {
-  if (!v.ok()) throw Error(std::string("sphere map: invalid embedding after ") + stage + ": " + v.summary());
+  if (!v.ok()) throw InternalError(std::string("sphere map: invalid embedding after ") + stage + ": " + v.summary());
 }
 
 // Coarse embedding by flattening (3.3.1/3.3.2) at decreasing coarse sizes. True on success.

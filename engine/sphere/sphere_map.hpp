@@ -9,7 +9,7 @@
 // The default relaxation target gives faces their 3D share of area: uniform (ring centroid) targets are a
 // Tutte embedding in the limit and crush limbs exponentially.
 // Invariant: the embedding is valid (all faces positive, degree 1) after every split and every move;
-// the result is checked at the end and an invalid one is never returned (mm::Error instead).
+// the result is checked at the end and an invalid one is never returned (mm::InternalError instead).
 #pragma once
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -67,7 +67,8 @@ struct SphereResult {
 };
 
 // mesh: validated (closed, 2-manifold, genus 0, every vertex referenced), PCA-normalized, outward CCW.
-// Throws mm::Error if the mesh cannot be simplified to a tetrahedron or a split cannot be placed.
+// Throws mm::Error if the mesh cannot be simplified to a tetrahedron or a split cannot be placed, and
+// mm::InternalError if an embedding turned invalid (a bug).
 SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt, const Exec& exec);
 
 // The guaranteed coarse embedding: the 4 vertices of a tetrahedron mesh F (4 faces) at a regular

@@ -44,13 +44,14 @@ void rbf_fit(const std::vector<Vec3>& c, const std::vector<Vec3>& d, RbfField& f
     std::ostringstream s;
     s << "RBF fit: singular system for " << n << " control points (radius " << f.radius
       << "): two controls coincide or nearly so (relative residual " << res / scale << ")";
-    throw Error(s.str());
+    throw SingularFit(s.str());
   }
   f.centers = c;
   f.alpha.resize(n);
   for (int i = 0; i < n; ++i) f.alpha[i] = X.row(i).transpose();
   f.a0 = X.row(n).transpose();
   f.A.setZero();
+  f.linear = np == 4;
   if (np == 4)
     for (int k = 0; k < 3; ++k) f.A.col(k) = X.row(n + 1 + k).transpose();  // A p = sum_k p_k a_k
   rbf_build_cells(f);

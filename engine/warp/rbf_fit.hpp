@@ -10,13 +10,19 @@
 #pragma once
 #include <vector>
 
+#include "engine/core/error.hpp"
 #include "engine/core/mesh.hpp"
 #include "kernels/rbf.hpp"
 
 namespace mm {
 
+// The system is singular: two controls at the same point, or nearly (the warp stops its side there).
+struct SingularFit : Error {
+  using Error::Error;
+};
+
 // Fills f (centers, alpha, a0, A, culling cells) for controls c with displacements d and radius f.radius.
-// Throws mm::Error if the system is singular (two controls at the same point).
+// Throws SingularFit if the system is singular.
 void rbf_fit(const std::vector<Vec3>& c, const std::vector<Vec3>& d, RbfField& f, int degree = 1);
 
 }  // namespace mm

@@ -237,9 +237,10 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
       if (S[ctrl[i]] != next[ctrl[i]]) stuck.push_back(ctrl[i]);
     if (!stuck.empty()) rep.relax_moves += relax_around(S, m, stuck, 6);
     if (!all_faces_positive(S, F, exec))  // cannot happen (every move kept its star positive)
-      throw Error(std::string("warp: the ") + side + " embedding has a non-positive face after a vertex-by-vertex step");
+      throw InternalError(std::string("warp: the ") + side + " embedding has a non-positive face after a vertex-by-vertex step");
   }
   ++rep.steps;
+  rep.linear_steps += field.linear;
   rep.step_max_displacement.push_back(moved);
   return true;
 }
@@ -276,7 +277,7 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
       ++rep.retries;
       left *= 2;
     }
-  } catch (const Error& e) {  // the field cannot be fitted; S holds the last accepted (valid) step
+  } catch (const SingularFit& e) {  // S holds the last accepted (valid) step
     if (opt.strict) throw;
     rep.unmet.push_back(std::string("warp: ") + side + " warp stopped: " + e.what());
     return;
@@ -307,7 +308,7 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
     try {
       warp_step(S, F, ctrl, goal, 8 - rep.finishing_rounds % 8, false, opt, exec, side, m, field, next, c, d, aim, held,
                 rep);
-    } catch (const Error& e) {  // the field cannot be fitted (controls dragged together); S is unchanged
+    } catch (const SingularFit& e) {  // controls dragged together; S is unchanged
       if (opt.strict) throw;
       rep.unmet.push_back(std::string("warp: ") + side + " finishing rounds stopped: " + e.what());
       break;
@@ -322,7 +323,7 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
     // Signs only (cannot fail: every move kept its star positive); the whole validity, the degree
     // included, is checked once at the end of the warp.
     if (!all_faces_positive(S, F, exec))
-      throw Error(std::string("warp: the ") + side + " embedding has a non-positive face after a finishing round");
+      throw InternalError(std::string("warp: the ") + side + " embedding has a non-positive face after a finishing round");
   }
 }
 
@@ -335,19 +336,19 @@ WarpReport warp_in_arena(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src
                          const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
                          const WarpOptions& opt, const Exec& exec) {
   const Timer timer;
-  if (!(opt.radius > 0.0)) throw InputError("warp: radius must be > 0, got " + std::to_string(opt.radius));
+  if (!(opt.radius > 0.0)) throw OptionError("warp: radius must be > 0, got " + std::to_string(opt.radius));
   if (opt.steps < 1 || opt.steps > 1000)
-    throw InputError("warp: steps must be in 1..1000, got " + std::to_string(opt.steps));
+    throw OptionError("warp: steps must be in 1..1000, got " + std::to_string(opt.steps));
   if (!(opt.max_held_fraction >= 0.0 && opt.max_held_fraction <= 1.0))
-    throw InputError("warp: max_held_fraction must be in [0, 1], got " + std::to_string(opt.max_held_fraction));
+    throw OptionError("warp: max_held_fraction must be in [0, 1], got " + std::to_string(opt.max_held_fraction));
   if (opt.degree != 0 && opt.degree != 1)
-    throw InputError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
+    throw OptionError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
   if (opt.finishing_rounds < 0 || opt.finishing_rounds > 1000)
-    throw InputError("warp: finishing_rounds must be in 0..1000, got " + std::to_string(opt.finishing_rounds));
+    throw OptionError("warp: finishing_rounds must be in 0..1000, got " + std::to_string(opt.finishing_rounds));
   if (!(opt.max_moebius >= 0.0 && opt.max_moebius <= 0.95))
-    throw InputError("warp: max_moebius must be in [0, 0.95], got " + std::to_string(opt.max_moebius));
+    throw OptionError("warp: max_moebius must be in [0, 0.95], got " + std::to_string(opt.max_moebius));
   if (opt.max_retries < 0 || opt.max_retries > 20)
-    throw InputError("warp: max_retries must be in 0..20, got " + std::to_string(opt.max_retries));
+    throw OptionError("warp: max_retries must be in 0..20, got " + std::to_string(opt.max_retries));
   const size_t n = pairs.size();
   for (size_t i = 0; i < n; ++i) {
     const FeaturePair& p = pairs[i];
@@ -421,7 +422,7 @@ WarpReport warp_in_arena(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src
   for (const auto& [S, F, what] : {std::tuple{&S_src, &F_src, "source"}, std::tuple{&S_tgt, &F_tgt, "target"}}) {
     const SphereValidity v = validate_sphere_embedding(*S, *F, exec);
     if (!v.ok())
-      throw Error(std::string("warp: the ") + what + " embedding is invalid after the final snap of the pairs: " +
+      throw InternalError(std::string("warp: the ") + what + " embedding is invalid after the final snap of the pairs: " +
                   v.summary());
   }
   rep.seconds = timer.seconds();
@@ -432,6 +433,7 @@ WarpReport warp_in_arena(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src
 
 nlohmann::json MeshWarpReport::to_json() const {
   return {{"steps", steps},
+          {"linear_steps", linear_steps},
           {"retries", retries},
           {"repaired_steps", repaired_steps},
           {"held_vertices", held_vertices},

@@ -62,6 +62,7 @@ struct WarpOptions {
 
 struct MeshWarpReport {
   int32_t steps = 0;    // accepted steps
+  int32_t linear_steps = 0;  // of those, steps whose field had the linear polynomial (else the constant)
   int32_t retries = 0;  // rejected (folded) steps, each followed by a halving
   int32_t repaired_steps = 0;  // folded steps accepted after holding a few vertices back
   int64_t held_vertices = 0;   // vertices held back, summed over those steps
@@ -89,9 +90,10 @@ struct WarpReport {
 };
 
 // Warps the valid embeddings S_src (faces F_src) and S_tgt (faces F_tgt) in place. Pairs index vertices
-// of each side. Throws mm::InputError for bad pairs or options (index out of range, a vertex in two pairs,
-// steps outside 1..1000, radius <= 0, finishing_rounds outside 0..1000, invalid input embeddings,
-// antipodal pair), mm::Error if a pair cannot reach its goal within the finishing rounds.
+// of each side. Throws mm::InputError for bad pairs or embeddings (index out of range, a vertex in two
+// pairs, invalid input embeddings, antipodal pair), mm::OptionError for bad options (steps outside
+// 1..1000, radius <= 0, finishing_rounds outside 0..1000, ...), mm::Error in strict mode if a pair cannot
+// reach its goal within the finishing rounds, mm::InternalError if an embedding became invalid (a bug).
 WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src, std::vector<Vec3>& S_tgt,
                            const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
                            const WarpOptions& opt, const Exec& exec);

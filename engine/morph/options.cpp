@@ -1,0 +1,38 @@
+// The morph's named options (engine/morph/morph.hpp): topology, interpolation and frame precision from and
+// to their command-line and manifest names.
+#include "engine/core/error.hpp"
+#include "engine/morph/morph.hpp"
+
+namespace mm {
+
+Topology parse_topology(const std::string& s) {
+  if (s == "metamesh") return Topology::Metamesh;
+  if (s == "source") return Topology::Source;
+  if (s == "target") return Topology::Target;
+  throw OptionError("unknown topology '" + s + "' (metamesh, source or target)");
+}
+
+Precision parse_precision(const std::string& s) {
+  if (s == "single") return Precision::Single;
+  if (s == "double") return Precision::Double;
+  throw OptionError("unknown precision '" + s + "' (single or double)");
+}
+
+Interpolation parse_interpolation(const std::string& s) {
+  if (s == "pose") return Interpolation::Pose;
+  if (s == "linear") return Interpolation::Linear;
+  throw OptionError("unknown interpolation '" + s + "' (pose or linear)");
+}
+
+const char* to_string(Interpolation i) { return i == Interpolation::Pose ? "pose" : "linear"; }
+
+const char* to_string(Topology t) {
+  switch (t) {
+    case Topology::Metamesh: return "metamesh";
+    case Topology::Source: return "source";
+    case Topology::Target: return "target";
+  }
+  return "?";
+}
+
+}  // namespace mm
