@@ -3,6 +3,7 @@
 // skipped). Invariant: a heap entry is live iff its stamp equals version[v], and every vertex whose K
 // changed since the last refresh has exactly one live entry holding its current |K|.
 #include <algorithm>
+#include <cassert>
 
 #include "kernels/flatten.hpp"
 #include "kernels/predicates.hpp"
@@ -37,6 +38,7 @@ Vec3 flatten_centroid_serial(const std::vector<Vec3>& V, const std::vector<Tri>&
 
 void flatten_refresh_serial(const std::vector<Vec3>& V, const VertexRings& R, double chi, FlattenWork& w) {
   const int32_t n = static_cast<int32_t>(V.size());
+  assert(R.offset.size() == V.size() + 1 && chi > 0.0);
   w.K.resize(n);
   w.version.assign(n, 0);
   w.heap.clear();
@@ -49,6 +51,8 @@ void flatten_refresh_serial(const std::vector<Vec3>& V, const VertexRings& R, do
 
 FlattenMoves flatten_moves_serial(std::vector<Vec3>& V, const VertexRings& R, const FlattenStep& step,
                                   int64_t max_moves, FlattenWork& w) {
+  assert(w.K.size() == V.size() && w.version.size() == V.size() && "flatten_refresh_serial first");
+  assert(R.offset.size() == V.size() + 1 && step.dist >= 0.0);
   auto update = [&](int32_t u) {
     w.K[u] = flatten_curvature(V, R, step.chi, u);
     w.heap.push_back({std::abs(w.K[u]), u, ++w.version[u]});

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -216,6 +217,7 @@ Location SphereLocator::confirm(const Vec3& q, int32_t hit) const {
 }
 
 void locate_serial(const SphereLocator& loc, const std::vector<Vec3>& queries, std::vector<Location>& out) {
+  assert(queries.size() < (size_t(1) << 32) && "query indices are 32-bit");
   thread_local std::vector<uint32_t> order;  // reused across calls: fresh pages cost more than the sort
   coherent_order(queries, order, Exec{true, 0});
   out.resize(queries.size());

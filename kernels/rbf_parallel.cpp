@@ -5,6 +5,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <cassert>
 
 #include "engine/core/parallel.hpp"
 #include "kernels/rbf.hpp"
@@ -12,6 +13,10 @@
 namespace mm {
 
 double rbf_displace(const RbfField& f, const std::vector<Vec3>& in, std::vector<Vec3>& out, const Exec& exec) {
+  assert(&in != &out && "out must not alias in");
+  assert(f.grid > 0 && f.cell_offset.size() == static_cast<size_t>(f.grid) * f.grid * f.grid + 2 &&
+         "rbf_build_cells first");
+  assert(f.alpha.size() == f.centers.size() && f.radius > 0.0);
   out.resize(in.size());
   if (exec.serial) return rbf_displace_range(f, in.data(), out.data(), 0, in.size());
   return mm::parallel_reduce(

@@ -2,6 +2,7 @@
 #include "kernels/relax.hpp"
 
 #include <algorithm>
+#include <cassert>
 
 #include "kernels/predicates.hpp"
 
@@ -149,6 +150,9 @@ bool relax_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t 
 }
 
 int64_t relax_sphere(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p, const Exec& exec) {
+  assert(g.offset.size() == g.verts.size() + 1 && g.order.size() == g.verts.size() && !g.class_offset.empty() &&
+         g.class_offset.back() == static_cast<int32_t>(g.verts.size()) && "color_relax_graph first");
+  assert(p.target != RelaxTarget::Area || (p.V3 && p.V3->size() == S.size()));
   std::vector<uint8_t> moved(g.verts.size(), 0);
   int64_t total = 0;
   for (int32_t sweep = 0; sweep < p.sweeps; ++sweep) {

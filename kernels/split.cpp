@@ -17,6 +17,7 @@
 #include "kernels/split.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <numbers>
 
@@ -177,6 +178,7 @@ double best_star_position(const std::vector<Vec3>& S, int32_t v, const int32_t* 
 
 SplitPlacement place_split_vertex(const std::vector<Vec3>& S, int32_t k, const int32_t* y, int32_t j,
                                   SplitScratch& scratch, Vec3& r) {
+  assert(k >= 0 && static_cast<size_t>(k) < S.size() && j >= 2);
   std::vector<Vec3>& P = scratch.P;
   P.resize(j + 1);
   P[0] = S[k];

@@ -20,6 +20,7 @@
 #include <tbb/task_arena.h>
 
 #include <atomic>
+#include <cassert>
 #include <cstddef>
 #include <cstdint>
 #include <exception>
@@ -131,6 +132,7 @@ Value chunked_reduce(bool serial, const Range& range, const Value& identity, con
                      const Reduce& reduce) {
   const auto lo = range.begin(), hi = range.end();
   const size_t grain = range.grainsize(), n = static_cast<size_t>(hi - lo);
+  assert(grain > 0 && !(hi < lo));
   const size_t chunks = (n + grain - 1) / grain;
   auto chunk = [&](size_t c) {
     const auto a = lo + static_cast<decltype(hi - lo)>(c * grain);
