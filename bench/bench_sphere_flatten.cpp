@@ -1,6 +1,8 @@
 // Paper 3.3.1-3.3.2 kernels, serial reference vs TBB path: one round of curvature flattening (refresh
 // of K over all vertices, then |V| moves) and the star-shape test of the projection, on subdivided
 // icospheres with radial noise (2.5k to 655k vertices, 1.3M faces). Throughput counters: moves/s and faces/s.
+// And the whole flattening at the size the sphere stage hands it (SphereOptions::max_coarse, 1000
+// vertices): generated shapes simplified to it, flattened and projected.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -9,6 +11,10 @@
 #include "engine/core/halfedges.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/gen/subdivide.hpp"
+#include "engine/simplify/normalize.hpp"
+#include "engine/simplify/simplify.hpp"
+#include "engine/sphere/flatten.hpp"
+#include "engine/sphere/sphere_map.hpp"
 #include "kernels/flatten.hpp"
 
 using namespace mm;
@@ -73,6 +79,32 @@ void star_test(benchmark::State& state, bool serial) {
   state.counters["faces/s"] = benchmark::Counter(static_cast<double>(faces), benchmark::Counter::kIsRate);
 }
 
+// `shape` PCA-normalized and simplified as the sphere stage does, to SphereOptions' max_coarse vertices.
+TriMesh coarse_mesh(const std::string& shape) {
+  TriMesh m = make_shape(shape, 0);
+  apply_pose(pca_pose(m.V, m.F), m.V);
+  const SphereOptions sphere;
+  SimplifyOptions opt = sphere.simplify;
+  opt.use_error_rule = false;
+  opt.target_vertices = sphere.max_coarse;
+  std::vector<int32_t> to_input;
+  return compact(simplify(m, opt), to_input);
+}
+
+void BM_FlattenCoarse(benchmark::State& state, const std::string& shape, bool serial) {
+  const TriMesh coarse = coarse_mesh(shape);
+  std::vector<Vec3> S;
+  FlattenReport rep;
+  for (auto _ : state) flatten_to_sphere(coarse, FlattenOptions{}, Exec{serial, 0}, S, rep);
+  state.counters["vertices"] = coarse.num_vertices();
+  state.counters["moves"] = static_cast<double>(rep.iterations);
+  state.counters["projected"] = rep.projected;
+}
+BENCHMARK_CAPTURE(BM_FlattenCoarse, hand_serial, std::string("hand"), true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_FlattenCoarse, hand_parallel, std::string("hand"), false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_FlattenCoarse, octopus_serial, std::string("octopus"), true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_FlattenCoarse, octopus_parallel, std::string("octopus"), false)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_FlattenRoundSerial(benchmark::State& s) { flatten_round(s, true); }
 void BM_FlattenRoundParallel(benchmark::State& s) { flatten_round(s, false); }
 void BM_StarTestSerial(benchmark::State& s) { star_test(s, true); }
@@ -80,9 +112,9 @@ void BM_StarTestParallel(benchmark::State& s) { star_test(s, false); }
 
 }  // namespace
 
-// Levels 4..7: 2562, 10242, 40962, 163842 vertices.
-BENCHMARK(BM_FlattenRoundSerial)->DenseRange(4, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_FlattenRoundParallel)->DenseRange(4, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Levels 3..8: 642, 2562, 10242, 40962, 163842, 655362 vertices.
+BENCHMARK(BM_FlattenRoundSerial)->DenseRange(3, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FlattenRoundParallel)->DenseRange(3, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_StarTestSerial)->DenseRange(4, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_StarTestParallel)->DenseRange(4, 8)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -77,6 +77,11 @@ struct FlattenMoves {
   bool stalled = false;  // no vertex left that would move by more than dist
 };
 
+// Grain sizes of the parallel loops (vertices, faces, dirty-list entries): small enough that the coarse
+// meshes the sphere stage flattens (SphereOptions::max_coarse, 1000 vertices, 1996 faces) split into
+// several tasks per loop. They change only the schedule, never a result.
+constexpr size_t kFlattenVertexGrain = 128, kFlattenFaceGrain = 256, kFlattenDirtyGrain = 64;
+
 // Each operation below has a serial reference (_serial) and a TBB path (_parallel); the unsuffixed
 // function dispatches on exec.serial and runs the parallel twin under exec's thread count.
 // Mean face area of (V, F), summed in face order.

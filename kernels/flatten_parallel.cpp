@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <cmath>
 #include <utility>
 
@@ -55,7 +56,7 @@ double face_area(const std::vector<Vec3>& V, const Tri& t) {
 
 double flatten_mean_face_area_parallel(const std::vector<Vec3>& V, const std::vector<Tri>& F) {
   std::vector<double> a(F.size());
-  for_range(F.size(), 4096, [&](size_t f) { a[f] = face_area(V, F[f]); });
+  for_range(F.size(), kFlattenFaceGrain, [&](size_t f) { a[f] = face_area(V, F[f]); });
   double sum = 0.0;
   for (double x : a) sum += x;
   return F.empty() ? 0.0 : sum / static_cast<double>(F.size());
@@ -63,7 +64,7 @@ double flatten_mean_face_area_parallel(const std::vector<Vec3>& V, const std::ve
 
 Vec3 flatten_centroid_parallel(const std::vector<Vec3>& V, const std::vector<Tri>& F) {
   std::vector<std::pair<Vec3, double>> c(F.size());
-  for_range(F.size(), 4096, [&](size_t f) {
+  for_range(F.size(), kFlattenFaceGrain, [&](size_t f) {
     const Tri& t = F[f];
     const double a = face_area(V, t);
     c[f] = {(a / 3.0) * (V[t[0]] + V[t[1]] + V[t[2]]), a};
@@ -80,12 +81,13 @@ Vec3 flatten_centroid_parallel(const std::vector<Vec3>& V, const std::vector<Tri
 void flatten_refresh_parallel(const std::vector<Vec3>& V, const VertexRings& R, double chi,
                               FlattenWork& w) {
   const size_t n = V.size();
+  assert(R.offset.size() == n + 1 && chi > 0.0);
   w.K.resize(n);
   w.prio.resize(n);
   w.active.assign(n, 1);
   w.best.resize(n);
   w.dirty.resize(n);
-  for_range(n, 1024, [&](size_t i) {
+  for_range(n, kFlattenVertexGrain, [&](size_t i) {
     const int32_t v = static_cast<int32_t>(i);
     w.K[v] = flatten_curvature(V, R, chi, v);
     w.prio[v] = priority(w.K[v], v);
@@ -95,10 +97,12 @@ void flatten_refresh_parallel(const std::vector<Vec3>& V, const VertexRings& R, 
 FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, const FlattenStep& step,
                                     int64_t max_moves, FlattenWork& w) {
   const size_t n = V.size();
+  assert(w.K.size() == n && w.active.size() == n && w.dirty.size() == n && "flatten_refresh_parallel first");
+  assert(R.offset.size() == n + 1 && step.dist >= 0.0);
   FlattenMoves r;
   while (r.moves < max_moves) {
     // best[u]: the highest-priority active vertex of the closed ring of u (-1: none).
-    for_range(n, 1024, [&](size_t i) {
+    for_range(n, kFlattenVertexGrain, [&](size_t i) {
       const int32_t u = static_cast<int32_t>(i);
       int32_t b = w.active[u] ? u : -1;
       for (int32_t k = R.offset[u]; k < R.offset[u + 1]; ++k) {
@@ -110,7 +114,7 @@ FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, 
     // v is in the batch iff it is the best of every closed ring that contains it.
     std::atomic<int64_t> moved{0}, tried{0};
     std::atomic<size_t> ndirty{0};
-    for_range(n, 1024, [&](size_t i) {
+    for_range(n, kFlattenVertexGrain, [&](size_t i) {
       const int32_t v = static_cast<int32_t>(i);
       if (w.best[v] != v) return;
       for (int32_t k = R.offset[v]; k < R.offset[v + 1]; ++k)
@@ -134,7 +138,7 @@ FlattenMoves flatten_moves_parallel(std::vector<Vec3>& V, const VertexRings& R, 
     }
     r.moves += moved.load();
     // The dirty list's order depends on the schedule, its content and every K written do not.
-    for_range(ndirty.load(), 256, [&](size_t i) {
+    for_range(ndirty.load(), kFlattenDirtyGrain, [&](size_t i) {
       const int32_t u = w.dirty[i];
       w.K[u] = flatten_curvature(V, R, step.chi, u);
       w.prio[u] = priority(w.K[u], u);
@@ -148,7 +152,7 @@ FlattenStar flatten_star_test_parallel(const std::vector<Vec3>& T, const std::ve
   const Vec3 o = Vec3::Zero();
   using Acc = std::pair<int64_t, int32_t>;  // (count, first face): an integer reduction, exact
   const Acc acc = mm::parallel_reduce(
-      tbb::blocked_range<size_t>(0, F.size(), 4096), Acc{0, -1},
+      tbb::blocked_range<size_t>(0, F.size(), kFlattenFaceGrain), Acc{0, -1},
       [&](const tbb::blocked_range<size_t>& r, Acc a) {
         for (size_t f = r.begin(); f < r.end(); ++f)
           if (orient3d(T[F[f][0]], T[F[f][1]], T[F[f][2]], o) <= 0) {

@@ -10,6 +10,7 @@
 #include "engine/gen/shapes.hpp"
 #include "engine/gen/subdivide.hpp"
 #include "engine/sphere/flatten.hpp"
+#include "engine/sphere/sphere_map.hpp"
 #include "kernels/flatten.hpp"
 
 using namespace mm;
@@ -182,9 +183,19 @@ TEST(Flatten, RejectsInsideOutMesh) {
   }
 }
 
+// The parallel loops of the flattening split the coarse meshes the sphere stage hands them into several
+// tasks (their grains once exceeded the 1000 vertices: every loop ran as one task).
+TEST(Flatten, PipelineSizeLoopsSplitIntoSeveralTasks) {
+  const size_t coarse = static_cast<size_t>(SphereOptions{}.max_coarse);
+  EXPECT_GE(coarse / kFlattenVertexGrain, 4u);
+  EXPECT_GE((2 * coarse - 4) / kFlattenFaceGrain, 4u);
+}
+
 TEST(Flatten, ParallelIsDeterministicAcrossThreadCounts) {
-  // The U shape goes through both phases, the banana only through the paper's.
+  // The U shape goes through both phases, the banana only through the paper's. Both are several grains
+  // large, so that the thread count changes how the loops are cut.
   for (const TriMesh& m : {u_shape(3, 0.3), u_shape(3)}) {
+  ASSERT_GE(static_cast<size_t>(m.num_vertices()), 4 * kFlattenVertexGrain);
   std::vector<Vec3> ref;
   FlattenReport ref_rep;
   for (int threads : {1, 2, 4}) {
