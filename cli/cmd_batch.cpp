@@ -30,7 +30,7 @@ int run(BatchArgs& a) {
     a.opt.shard_k = std::stoi(a.shard.substr(0, slash));
     a.opt.shard_n = std::stoi(a.shard.substr(slash + 1));
   } catch (const std::exception&) {
-    throw InputError("--shard '" + a.shard + "': expected K/N, e.g. 2/4");
+    throw OptionError("--shard '" + a.shard + "': expected K/N, e.g. 2/4");
   }
   a.opt.progress = !a.quiet;
   std::signal(SIGINT, on_sigint);
@@ -44,7 +44,9 @@ int run(BatchArgs& a) {
   for (const nlohmann::json& p : s["pairs"])
     if (p["status"] == "failed") std::cout << "  failed: " << p["name"].get<std::string>() << ": " << p["error"].get<std::string>() << "\n";
   if (t["interrupted"].get<int64_t>() > 0) return 130;
-  return t["failed"].get<int64_t>() > 0 ? 1 : 0;
+  for (const nlohmann::json& p : s["pairs"])
+    if (p.value("exit_status", 0) == kExitInternal) return kExitInternal;  // a bug outranks a failure
+  return t["failed"].get<int64_t>() > 0 ? kExitFailure : 0;
 }
 
 Register reg(50, [](CLI::App& app, int* status) {
@@ -70,9 +72,7 @@ Register merge(51, [](CLI::App& app, int* status) {
   sub->add_option("-o,--output", *out, "merged summary")->required();
   sub->callback([inputs, out, status] {
     const nlohmann::json m = merge_batches(*inputs);
-    std::ofstream f(*out);
-    f << m.dump(2) << "\n";
-    if (!f) throw Error(*out + ": write failed");
+    write_file(*out, m.dump(2) + "\n");
     std::cout << "merged " << inputs->size() << " shards: " << m["totals"]["pairs"] << " pairs\n";
     *status = m["totals"]["failed"].get<int64_t>() > 0 ? 1 : 0;
   });

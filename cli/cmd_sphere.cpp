@@ -39,11 +39,7 @@ int run(SphereArgs& a) {
   write_mesh(a.out, out);
 
   const nlohmann::json rep = res.report.to_json();
-  if (!a.report.empty()) {
-    std::ofstream f(a.report);
-    f << rep.dump(2) << "\n";
-    if (!f) throw Error(a.report + ": cannot write the report");
-  }
+  if (!a.report.empty()) write_file(a.report, rep.dump(2) + "\n");
   const SphereReport& r = res.report;
   std::cout << "sphere: " << in.mesh.num_vertices() << " vertices, path " << r.path << " (coarse "
             << r.coarse_vertices << "), " << r.splits << " splits (" << r.kernel_splits + r.bisector_splits + r.repaired_splits

@@ -76,8 +76,8 @@ TEST(Manifest, ShardsPartitionIt) {
     EXPECT_EQ(seen.size(), all.size());
     for (const BatchPair& p : all) EXPECT_EQ(seen.count(p.name), 1u) << n;
   }
-  EXPECT_THROW(shard(all, 0, 3), InputError);
-  EXPECT_THROW(shard(all, 4, 3), InputError);
+  EXPECT_THROW(shard(all, 0, 3), OptionError);
+  EXPECT_THROW(shard(all, 4, 3), OptionError);
 }
 
 TEST(Batch, IsolatesFailuresAndMatchesMorph) {
@@ -111,6 +111,15 @@ TEST(Batch, ResumeSkipsCompletePairs) {
   EXPECT_EQ(s["pairs"][2]["status"], "ok");
   EXPECT_EQ(fs::last_write_time(d / "out" / "sphere-plate" / "report.json"), stamp);
   EXPECT_TRUE(output_complete(d / "out" / "plate-sphere", read_manifest(m.string())[2]));
+  // A report that lost its fields (or never was JSON) makes the output incomplete, never a crash.
+  const BatchPair p = read_manifest(m.string())[0];
+  for (const char* bad : {R"({"options": 1, "source": [2]})", R"({"options": {}, "source": {"path": 3}})", "{", ""}) {
+    test::write_text(d / "out" / "sphere-plate" / "report.json", bad);
+    EXPECT_FALSE(output_complete(d / "out" / "sphere-plate", p)) << bad;
+  }
+  o.resume = true;
+  const nlohmann::json again = run_batch(m.string(), d / "out", o, Exec{});
+  EXPECT_EQ(again["pairs"][0]["status"], "ok");  // morphed again
 }
 
 TEST(Batch, StopFlagInterruptsCleanly) {

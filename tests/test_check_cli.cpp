@@ -7,26 +7,13 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
+
+#include "tests/cli_util.hpp"
 
 namespace {
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
+using mm::test::CliRun;
 
-CliRun info(const std::string& args) {
-  CliRun r;
-  const std::string cmd = std::string(MM_CLI) + " info " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+CliRun info(const std::string& args) { return mm::test::run_cli("info " + args); }
 
 std::string data(const std::string& name) { return std::string(MM_TEST_DATA) + "/check/" + name; }
 }  // namespace

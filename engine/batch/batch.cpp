@@ -33,36 +33,21 @@ nlohmann::json read_json_file(const std::string& path) {
   }
 }
 
-std::string resolve(const std::string& p, const fs::path& base) {
-  if (p.empty() || p.rfind("gen:", 0) == 0 || fs::path(p).is_absolute()) return p;
-  return (base / p).lexically_normal().string();
-}
-
 double peak_memory_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return double(u.ru_maxrss) / 1024.0;
 }
 
-void write_json_atomic(const fs::path& path, const nlohmann::json& j) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << j.dump(2) << "\n";
-    if (!f) throw Error(tmp.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
-
 // The summary of one finished pair, from its report.
 nlohmann::json pair_summary(const BatchPair& p, const nlohmann::json& r) {
   return {{"name", p.name},
           {"status", "ok"},
-          {"seconds", r["seconds"]},
-          {"input_faces", r["source"]["faces"].get<int64_t>() + r["target"]["faces"].get<int64_t>()},
-          {"morph", r["morph"]},
-          {"approximation_error", r["approximation_error"]},
-          {"feature_residual", r["features"]["max_residual"]}};
+          {"seconds", r.at("seconds")},
+          {"input_faces", r.at("source").at("faces").get<int64_t>() + r.at("target").at("faces").get<int64_t>()},
+          {"morph", r.at("morph")},
+          {"approximation_error", r.at("approximation_error")},
+          {"feature_residual", r.at("features").at("max_residual")}};
 }
 
 // The "totals" block of batch.json; faces = input faces of the pairs that succeeded.
@@ -106,80 +91,35 @@ std::atomic<bool>& batch_stop_flag() {
   return flag;
 }
 
-std::vector<BatchPair> read_manifest(const std::string& path) {
-  const nlohmann::json j = read_json_file(path);
-  const nlohmann::json& list = j.is_object() && j.contains("pairs") ? j["pairs"] : j;
-  if (!list.is_array()) throw InputError(path + ": expected {\"pairs\": [...]} or an array of pairs");
-  const fs::path base = fs::absolute(path).parent_path();
-  std::vector<BatchPair> out;
-  std::map<std::string, size_t> seen;
-  for (size_t i = 0; i < list.size(); ++i) {
-    const nlohmann::json& e = list[i];
-    const std::string where = path + ": pair " + std::to_string(i);
-    if (!e.is_object()) throw InputError(where + ": not an object");
-    auto str = [&](const char* key, bool required) -> std::string {
-      if (!e.contains(key)) {
-        if (required) throw InputError(where + ": missing \"" + key + "\"");
-        return "";
-      }
-      if (!e[key].is_string()) throw InputError(where + ": \"" + key + "\" must be a string");
-      return e[key].get<std::string>();
-    };
-    BatchPair p;
-    p.name = str("name", true);
-    if (p.name.empty() || p.name == "." || p.name == ".." || p.name.find('/') != std::string::npos ||
-        p.name[0] == '.')
-      throw InputError(where + ": name '" + p.name + "' is not a plain folder name");
-    if (auto [it, fresh] = seen.emplace(p.name, i); !fresh)
-      throw InputError(where + ": duplicate name '" + p.name + "' (also pair " + std::to_string(it->second) + ")");
-    p.source = resolve(str("source", true), base);
-    p.target = resolve(str("target", true), base);
-    p.features = resolve(str("features", false), base);
-    if (e.contains("frames")) {
-      if (!e["frames"].is_number_integer() || e["frames"].get<int64_t>() < 0 || e["frames"].get<int64_t>() > 100000)
-        throw InputError(where + ": \"frames\" must be an integer in 0..100000");
-      p.frames = e["frames"].get<int32_t>();
-    }
-    if (e.contains("topology")) {
-      try {
-        p.topology = parse_topology(str("topology", true));
-      } catch (const InputError& err) {
-        throw InputError(where + ": " + err.what());
-      }
-    }
-    out.push_back(std::move(p));
-  }
-  return out;
-}
+namespace {
 
-std::vector<BatchPair> shard(const std::vector<BatchPair>& pairs, int32_t k, int32_t n) {
-  if (n < 1 || k < 1 || k > n)
-    throw InputError("--shard " + std::to_string(k) + "/" + std::to_string(n) + ": need 1 <= K <= N");
-  std::vector<BatchPair> out;
-  for (size_t i = 0; i < pairs.size(); ++i)
-    if (static_cast<int32_t>(i % n) == k - 1) out.push_back(pairs[i]);
-  return out;
-}
-
-bool output_complete(const fs::path& dir, const BatchPair& p) {
+// The summary of a complete earlier output of `p` in dir (as output_complete defines it), or null. A
+// report that does not parse or lacks a field, whatever its content, only makes the output incomplete.
+nlohmann::json resumed_summary(const fs::path& dir, const BatchPair& p) {
   std::ifstream f(dir / "report.json");
-  if (!f) return false;
+  if (!f) return nullptr;
   const nlohmann::json r = nlohmann::json::parse(f, nullptr, false);
-  if (r.is_discarded() || !r.contains("options") || !r.contains("source")) return false;
-  const nlohmann::json& o = r["options"];
-  if (r["source"].value("path", "") != p.source || r["target"].value("path", "") != p.target ||
-      o.value("features", "") != p.features || o.value("frames", -1) != p.frames ||
-      o.value("topology", "") != to_string(p.topology))
-    return false;
-  for (const char* name : {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj"})
-    if (!fs::is_regular_file(dir / name)) return false;
-  for (int32_t i = 0; i < p.frames; ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%04d.obj", i);
-    if (!fs::is_regular_file(dir / "frames" / name)) return false;
+  try {
+    const nlohmann::json& o = r.at("options");
+    if (r.at("source").at("path") != p.source || r.at("target").at("path") != p.target ||
+        o.at("features") != p.features || o.at("frames") != p.frames || o.at("topology") != to_string(p.topology))
+      return nullptr;
+    for (const char* name : {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj"})
+      if (!fs::is_regular_file(dir / name)) return nullptr;
+    for (int32_t i = 0; i < p.frames; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%04d.obj", i);
+      if (!fs::is_regular_file(dir / "frames" / name)) return nullptr;
+    }
+    return pair_summary(p, r);
+  } catch (const nlohmann::json::exception&) {
+    return nullptr;
   }
-  return true;
 }
+
+}  // namespace
+
+bool output_complete(const fs::path& dir, const BatchPair& p) { return !resumed_summary(dir, p).is_null(); }
 
 nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, const BatchOptions& opt,
                          const Exec& exec) {
@@ -230,9 +170,7 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
       nlohmann::json res;
       if (batch_stop_flag()) {
         res = {{"name", p.name}, {"status", "interrupted"}};
-      } else if (opt.resume && output_complete(dir, p)) {
-        std::ifstream f(dir / "report.json");
-        res = pair_summary(p, nlohmann::json::parse(f));
+      } else if (opt.resume && !(res = resumed_summary(dir, p)).is_null()) {
         res["status"] = "complete (resumed)";
       } else {
         MorphOptions mo = opt.morph;
@@ -249,8 +187,10 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
           });
         } catch (const Cancelled&) {
           res = {{"name", p.name}, {"status", "interrupted"}};
-        } catch (const std::exception& e) {
-          res = {{"name", p.name}, {"status", "failed"}, {"error", e.what()}};
+        } catch (const std::exception& e) {  // an internal error too: recorded, and the batch exits 70
+          const ErrorKind kind = error_kind(e);
+          res = {{"name", p.name}, {"status", "failed"}, {"error", e.what()}, {"kind", kind.label},
+                 {"exit_status", kind.status}};
         }
       }
       {
@@ -284,7 +224,7 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
       {"threads", threads},
       {"pairs", results},
       {"totals", totals_json(pairs.size(), ok, failed, interrupted, seconds, double(faces), peak_memory_mb())}};
-  write_json_atomic(out_dir / "batch.json", summary);
+  write_file((out_dir / "batch.json").string(), summary.dump(2) + "\n");
   return summary;
 }
 

@@ -26,6 +26,10 @@ enum class Precision { Double, Single };
 // nothing behind. Throws mm::Error on failure.
 void write_mesh(const std::string& path, const TriMesh& mesh, Precision precision = Precision::Double);
 
+// Writes `bytes` to path through a temporary file renamed at the end (what write_mesh does), so a failed
+// write, a full disk included, leaves nothing behind. Throws mm::Error naming the file and the cause.
+void write_file(const std::string& path, const std::string& bytes);
+
 // Frames of one mesh (the same faces, new positions): the face lines are formatted once by
 // obj_face_lines(F), and write_obj_frame(path, V, lines) writes the file write_mesh would write for
 // {V, F} (.obj), byte for byte. Thread-safe.

@@ -139,7 +139,9 @@ bool write_direct(int fd, const std::string& bytes) {
   return write_all(fd, bytes.data() + whole, bytes.size() - whole);
 }
 
-void write_atomically(const std::string& path, const std::string& bytes) {
+}  // namespace
+
+void write_file(const std::string& path, const std::string& bytes) {
   std::string tmp = path + ".tmp-XXXXXX";
   bool direct = bytes.size() >= kDirectFrom;
   int fd = direct ? mkostemp(tmp.data(), O_DIRECT) : -1;
@@ -169,7 +171,6 @@ void write_atomically(const std::string& path, const std::string& bytes) {
   }
 }
 
-}  // namespace
 
 void write_mesh(const std::string& path, const TriMesh& mesh, Precision precision) {
   const size_t dot = path.find_last_of('.');
@@ -181,11 +182,11 @@ void write_mesh(const std::string& path, const TriMesh& mesh, Precision precisio
   thread_local std::string bytes;
   if (ext == "obj") {
     obj_text(mesh.V, &mesh.F, nullptr, precision, bytes);
-    return write_atomically(path, bytes);
+    return write_file(path, bytes);
   }
   if (ext == "ply") {
     ply_bytes(mesh, precision, bytes);
-    return write_atomically(path, bytes);
+    return write_file(path, bytes);
   }
   throw Error(path + ": cannot write meshes with extension '" + ext + "' (expected .obj or .ply)");
 }
@@ -200,7 +201,7 @@ void write_obj_frame(const std::string& path, const std::vector<Vec3>& V, const 
                      Precision precision) {
   thread_local std::string bytes;  // as in write_mesh
   obj_text(V, nullptr, &face_lines, precision, bytes);
-  write_atomically(path, bytes);
+  write_file(path, bytes);
 }
 
 }  // namespace mm

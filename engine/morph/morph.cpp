@@ -32,7 +32,7 @@ TriMesh read_input(const std::string& path) {
     try {
       res = std::stoi(spec.substr(colon + 1));
     } catch (const std::exception&) {
-      throw InputError(path + ": the resolution after the shape name is not a number");
+      throw OptionError(path + ": the resolution after the shape name is not a number");
     }
   }
   return make_shape(spec.substr(0, colon), res);
@@ -103,36 +103,6 @@ nlohmann::json side_json(const Side& s) {
 
 }  // namespace
 
-Topology parse_topology(const std::string& s) {
-  if (s == "metamesh") return Topology::Metamesh;
-  if (s == "source") return Topology::Source;
-  if (s == "target") return Topology::Target;
-  throw InputError("unknown topology '" + s + "' (metamesh, source or target)");
-}
-
-Precision parse_precision(const std::string& s) {
-  if (s == "single") return Precision::Single;
-  if (s == "double") return Precision::Double;
-  throw InputError("unknown precision '" + s + "' (single or double)");
-}
-
-Interpolation parse_interpolation(const std::string& s) {
-  if (s == "pose") return Interpolation::Pose;
-  if (s == "linear") return Interpolation::Linear;
-  throw InputError("unknown interpolation '" + s + "' (pose or linear)");
-}
-
-const char* to_string(Interpolation i) { return i == Interpolation::Pose ? "pose" : "linear"; }
-
-const char* to_string(Topology t) {
-  switch (t) {
-    case Topology::Metamesh: return "metamesh";
-    case Topology::Source: return "source";
-    case Topology::Target: return "target";
-  }
-  return "?";
-}
-
 namespace {
 
 MorphComputation compute_in_arena(const std::string& source, const std::string& target, const MorphOptions& opt,
@@ -179,7 +149,7 @@ MorphComputation compute_in_arena(const std::string& source, const std::string& 
   c.warped_src = validate_sphere_embedding(src.sphere.S, src.in.mesh.F, exec);
   c.warped_tgt = validate_sphere_embedding(tgt.sphere.S, tgt.in.mesh.F, exec);
   if (!c.warped_src.ok() || !c.warped_tgt.ok())
-    throw Error("warped embedding invalid: source " + c.warped_src.summary() + "; target " +
+    throw InternalError("warped embedding invalid: source " + c.warped_src.summary() + "; target " +
                 c.warped_tgt.summary());
   for (const FeaturePair& p : c.pairs)
     c.residual = std::max(c.residual, (src.sphere.S[p.source] - tgt.sphere.S[p.target]).norm());
@@ -210,7 +180,8 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
     if (progress) progress(name);
   };
   Timer total, t;
-  if (opt.frames < 0) throw InputError("--frames must be >= 0");
+  if (opt.frames < 0) throw OptionError("--frames must be >= 0");
+  StagingDir out(out_dir);  // first: an output folder that cannot be written fails before the work
   MorphComputation c = compute_in_arena(source, target, opt, exec, progress);
   const Side &src = c.src, &tgt = c.tgt;
   const TriMesh& start = c.start;
@@ -263,7 +234,6 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
     errors.update(target_errors);
     t_error = te.seconds();
   };
-  StagingDir out(out_dir);
   auto write = [&] {
     Timer tw;
     write_mesh((out.path() / "meta_source.obj").string(), start);
@@ -312,11 +282,7 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
         {"error", t_error},
         {"write", t_write},
         {"total", total.seconds()}}}};
-  {
-    std::ofstream f(out.path() / "report.json");
-    f << report.dump(2) << "\n";
-    if (!f) throw Error((out.path() / "report.json").string() + ": write failed");
-  }
+  write_file((out.path() / "report.json").string(), report.dump(2) + "\n");
   out.commit();
   return report;
 }

@@ -1,5 +1,7 @@
 // An output folder that appears whole or not at all: everything is written into a hidden sibling
-// folder, which commit() renames onto the final path. Destroyed without commit(), it removes itself.
+// folder (.NAME.tmp-PID-N), which commit() renames onto the final path. Destroyed without commit(), it
+// removes itself; what a killed process left (its pid no longer runs) is cleared by the next StagingDir
+// for the same path.
 #pragma once
 #include <filesystem>
 #include <string>
