@@ -12,11 +12,21 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MM_TSAN "Build with ThreadSanitizer" OFF)
+option(MM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer, assertions on" OFF)
+option(MM_FUZZ "Build the libFuzzer targets fuzz_* (clang; tests/fuzz) with ASan and UBSan" OFF)
 option(MM_BUILD_BENCH "Build the Google Benchmark targets" ON)
 add_compile_options(-Wall -Wextra)
 if(MM_TSAN)
   add_compile_options(-fsanitize=thread -g)
   add_link_options(-fsanitize=thread)
+endif()
+if(MM_SANITIZE OR MM_FUZZ)
+  # Every report is fatal; the engine's asserts (kernel preconditions) are compiled in.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -UNDEBUG)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer in everything the targets reach
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -102,5 +112,24 @@ if(MM_BUILD_BENCH)
       target_link_libraries(${exe} PRIVATE meshoptimizer::meshoptimizer)
       target_compile_definitions(${exe} PRIVATE MM_HAVE_MESHOPT=1)
     endif()
+  endforeach()
+endif()
+
+# Fuzz targets (scripts/fuzz): tests/fuzz/fuzz_target.cpp once per target, with only the parsers it
+# reaches compiled in (not the whole engine, so the fuzz build stays small).
+if(MM_FUZZ)
+  add_library(mm_fuzz_parsers STATIC
+    ${CMAKE_SOURCE_DIR}/engine/io/read_mesh.cpp ${CMAKE_SOURCE_DIR}/engine/io/read_obj.cpp
+    ${CMAKE_SOURCE_DIR}/engine/io/read_off.cpp ${CMAKE_SOURCE_DIR}/engine/io/read_ply.cpp
+    ${CMAKE_SOURCE_DIR}/engine/io/read_stl.cpp ${CMAKE_SOURCE_DIR}/engine/check/analyze.cpp
+    ${CMAKE_SOURCE_DIR}/engine/check/prepare_input.cpp ${CMAKE_SOURCE_DIR}/engine/gen/topology.cpp
+    ${CMAKE_SOURCE_DIR}/engine/warp/features.cpp ${CMAKE_SOURCE_DIR}/engine/batch/manifest.cpp
+    ${CMAKE_SOURCE_DIR}/engine/morph/options.cpp)
+  target_link_libraries(mm_fuzz_parsers PUBLIC mm_core nanoflann::nanoflann nlohmann_json::nlohmann_json)
+  foreach(t obj off ply stl features manifest validate)
+    add_executable(fuzz_${t} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_target.cpp)
+    target_compile_definitions(fuzz_${t} PRIVATE MM_FUZZ_TARGET=${t})
+    target_link_libraries(fuzz_${t} PRIVATE mm_fuzz_parsers)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
