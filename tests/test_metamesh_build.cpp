@@ -280,6 +280,22 @@ TEST(Metamesh, RejectsBadInputs) {
   }
 }
 
+// The report is a typed struct turned into JSON at the edge: every field, at full precision (it was once
+// text written at 6 digits and parsed back).
+TEST(Metamesh, ReportJsonHasEveryFieldAtFullPrecision) {
+  const Case c = make_case(0, 2, 0, 1, 2, 0);
+  const Metamesh m = build_metamesh(c.src.mesh, c.src.S, c.tgt.mesh, c.tgt.S, MetameshOptions{}, Exec{});
+  MetameshReport r = m.report;
+  r.max_face_error = 0.1234567890123;
+  const nlohmann::json j = r.to_json();
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j.size(), 19u);
+  EXPECT_EQ(j.at("max_face_error").get<double>(), 0.1234567890123);
+  EXPECT_EQ(j.at("vertices").get<int64_t>(), m.report.vertices);
+  EXPECT_EQ(j.at("faces").get<int64_t>(), static_cast<int64_t>(m.F.size()));
+  EXPECT_EQ(j.at("source_vertices").get<int64_t>(), c.src.mesh.num_vertices());
+}
+
 TEST(Metamesh, SharedModelSphereObj) {
   // Extended tier: the UV sphere of the shared corpus (real file connectivity, slivers at the poles),
   // radially projected about its bounding-box centre, as target and as source against a bumpy icosphere.

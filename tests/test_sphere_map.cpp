@@ -38,6 +38,7 @@ TEST(SphereMap, Icosphere) {
   const TriMesh m = normalized(make_icosphere(3));
   const SphereResult res = sphere_map(m, SphereOptions{}, Exec{});
   expect_valid(m, res);
+  EXPECT_EQ(res.report.path, "paper") << res.report.path_reason;
   std::cout << res.report.to_json().dump() << "\n";
 }
 
@@ -52,7 +53,10 @@ TEST(SphereMap, IcosphereTetrahedronPath) {
   std::cout << res.report.to_json().dump() << "\n";
 }
 
-// Every generated hard shape at two resolutions, on the default path or the tetrahedron path.
+// Every generated hard shape at two resolutions, on the default path or the tetrahedron path. On the
+// default path each must take the paper's path (flattening, then splits), except the spiral, whose splits
+// from the flattened mesh fail (see SpiralSplitFailureFallsBackToTetrahedron): a fallback that took over
+// silently would keep every embedding valid and every other test green.
 static void hard_shapes(bool tet) {
   struct Case {
     const char* name;
@@ -69,6 +73,8 @@ static void hard_shapes(bool tet) {
         try {
           const SphereResult res_ = sphere_map(m, opt, Exec{});
           expect_valid(m, res_);
+          const bool fallback = tet || std::string(c.name) == "spiral";
+          EXPECT_EQ(res_.report.path, fallback ? "tetrahedron fallback" : "paper") << res_.report.path_reason;
         } catch (const Error& e) {
           ADD_FAILURE() << e.what();
         }

@@ -47,6 +47,7 @@ nlohmann::json pair_summary(const BatchPair& p, const nlohmann::json& r) {
           {"input_faces", r.at("source").at("faces").get<int64_t>() + r.at("target").at("faces").get<int64_t>()},
           {"morph", r.at("morph")},
           {"approximation_error", r.at("approximation_error")},
+          {"surface_defects", r.at("surface_defects")},
           {"feature_residual", r.at("features").at("max_residual")}};
 }
 
@@ -104,7 +105,8 @@ nlohmann::json resumed_summary(const fs::path& dir, const BatchPair& p) {
     if (r.at("source").at("path") != p.source || r.at("target").at("path") != p.target ||
         o.at("features") != p.features || o.at("frames") != p.frames || o.at("topology") != to_string(p.topology))
       return nullptr;
-    for (const char* name : {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj"})
+    for (const char* name :
+         {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj", "morph.glb"})
       if (!fs::is_regular_file(dir / name)) return nullptr;
     for (int32_t i = 0; i < p.frames; ++i) {
       char name[32];

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <cstdio>
 #include <cstdlib>
 
@@ -92,20 +91,26 @@ void face_errors(const Metamesh& M, const std::vector<int32_t>& src_face, const 
 
 }  // namespace
 
-std::string MetameshReport::to_json() const {
-  std::ostringstream s;
-  s.precision(6);
-  s << "{\"vertices\": " << vertices << ", \"faces\": " << faces << ", \"source_vertices\": " << source_vertices
-    << ", \"target_vertices\": " << target_vertices << ", \"red_splits\": " << red_splits
-    << ", \"green_splits\": " << green_splits << ", \"refused_splits\": " << refused_splits
-    << ", \"walked_points\": " << walked_points << ", \"depth\": " << depth << ", \"faces_over\": " << faces_over
-    << ", \"error_rounds\": " << error_rounds << ", \"error_splits\": " << error_splits
-    << ", \"faces_over_tolerance\": " << faces_over_tolerance << ", \"max_face_error\": " << max_face_error
-    << ", \"seconds_error\": " << seconds_error
-
-    << ", \"seconds_locate\": " << seconds_locate << ", \"seconds_refine\": " << seconds_refine
-    << ", \"seconds_map\": " << seconds_map << ", \"seconds_total\": " << seconds_total << "}";
-  return s.str();
+nlohmann::json MetameshReport::to_json() const {
+  return {{"vertices", vertices},
+          {"faces", faces},
+          {"source_vertices", source_vertices},
+          {"target_vertices", target_vertices},
+          {"red_splits", red_splits},
+          {"green_splits", green_splits},
+          {"refused_splits", refused_splits},
+          {"walked_points", walked_points},
+          {"depth", depth},
+          {"faces_over", faces_over},
+          {"error_rounds", error_rounds},
+          {"error_splits", error_splits},
+          {"faces_over_tolerance", faces_over_tolerance},
+          {"max_face_error", max_face_error},
+          {"seconds_error", seconds_error},
+          {"seconds_locate", seconds_locate},
+          {"seconds_refine", seconds_refine},
+          {"seconds_map", seconds_map},
+          {"seconds_total", seconds_total}};
 }
 
 Metamesh build_metamesh(const TriMesh& source3d, const std::vector<Vec3>& S_src, const TriMesh& target3d,

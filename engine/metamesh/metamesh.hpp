@@ -10,6 +10,7 @@
 // does not depend on the thread count.
 #pragma once
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -46,7 +47,7 @@ struct MetameshReport {
   double seconds_error = 0.0;          // face errors of the error-driven levels
   double seconds_total = 0.0;
 
-  std::string to_json() const;  // one JSON object with the fields above
+  nlohmann::json to_json() const;  // one JSON object with the fields above, at full precision
 };
 
 struct Metamesh {

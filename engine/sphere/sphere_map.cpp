@@ -258,6 +258,7 @@ SphereResult map_in_arena(const TriMesh& mesh, const SphereOptions& opt, const E
     rep.path_reason += "the splits from the flattened mesh failed: " + failed + "; ";
     flattened = false;
   }
+  res.coarse = compact(s, res.coarse_to_input);
 
   rep.distortion = sphere_distortion(mesh.V, S, mesh.F, exec);
   rep.t_total = total.seconds();
