@@ -150,7 +150,7 @@ TEST_F(MorphCli, OneAndTwoThreadsWriteBitwiseEqualOutputs) {
     }
     ++files;
   }
-  EXPECT_EQ(files, 8);  // meta_source, meta_target, sphere_source, sphere_target, 3 frames, report
+  EXPECT_EQ(files, 9);  // meta_source, meta_target, sphere_source, sphere_target, 3 frames, morph.glb, report
 }
 
 TEST_F(MorphCli, KilledWhileWritingLeavesNoOutputFolderAndTheNextRunClearsItsRemains) {
