@@ -122,6 +122,18 @@ TEST(Analyze, UnreferencedVerticesAreANoteNotAProblem) {
   EXPECT_NE(s.notes[0].find("2 unreferenced vertices"), std::string::npos);
 }
 
+// Regression (fuzzer, tests/data/fuzz/validate/): every topological check passes, but the surface
+// encloses no volume; it was accepted as a morph input.
+TEST(Analyze, ZeroVolumeIsAProblem) {
+  const MeshStats s = analyze_mesh(load_obj(check_data("zero_volume_coincident_vertices.obj")));
+  EXPECT_TRUE(s.closed_manifold);
+  EXPECT_EQ(s.genus, 0);
+  EXPECT_EQ(s.degenerate_faces, 0);
+  EXPECT_EQ(s.volume, 0.0);
+  EXPECT_FALSE(s.valid_morph_input);
+  EXPECT_TRUE(mentions(s, "encloses no volume")) << (s.problems.empty() ? "" : s.problems[0]);
+}
+
 TEST(Analyze, InsideOutIsNoted) {
   const MeshStats s = analyze_mesh(load_obj(check_data("inside_out.obj")));
   EXPECT_TRUE(s.valid_morph_input);

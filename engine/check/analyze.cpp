@@ -88,6 +88,14 @@ void describe(const TriMesh& mesh, MeshStats& s) {
   if (s.genus > 0)
     P.push_back("genus " + std::to_string(s.genus) + " (closed, manifold, Euler characteristic " +
                 std::to_string(s.euler) + "); a morph input must have genus 0");
+  const double diag = (s.bbox_max - s.bbox_min).norm();
+  if (P.empty() && !(std::abs(s.volume) > kFlatVolume * diag * diag * diag)) {
+    std::ostringstream v;
+    v.precision(9);
+    v << s.volume;
+    P.push_back("encloses no volume: signed volume " + v.str() +
+                " (closed and genus 0, but its faces fold onto each other, e.g. two vertices at one point)");
+  }
   if (P.empty() && s.volume < 0) {
     std::ostringstream v;
     v.precision(9);

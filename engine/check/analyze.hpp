@@ -11,6 +11,8 @@
 //   non-manifold = used by three or more faces, inconsistently oriented = used twice in the same direction;
 // - a fan of vertex v is a maximal set of faces around v connected across edges used by exactly two faces;
 //   v is non-manifold (pinched) when it has two or more fans;
+// - a closed genus-0 mesh whose signed volume is at most kFlatVolume * bbox_diagonal^3 in magnitude
+//   encloses nothing (its faces fold onto each other): not a valid morph input;
 // - genus is set when the mesh is closed, edge- and vertex-manifold and consistently oriented:
 //   genus = (2 * components - euler) / 2, summed over components.
 #pragma once
@@ -22,6 +24,9 @@
 #include "engine/core/mesh.hpp"
 
 namespace mm {
+
+// Relative volume below which a closed surface encloses nothing (a thin plate 1% thick has about 7e-3).
+constexpr double kFlatVolume = 1e-12;
 
 struct MeshStats {
   int64_t vertices = 0, faces = 0;
