@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <string>
 
 #include "engine/core/exec.hpp"
@@ -15,15 +14,19 @@
 #include "engine/check/prepare_input.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "engine/metamesh/metamesh.hpp"
+#include "engine/metamesh/simplify_two_ended.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/sphere/sphere_map.hpp"
 #include "engine/warp/warp.hpp"
 
 namespace mm {
 
-// metamesh: the paper's pseudo-metamesh (default). source / target: the morph on that input's own mesh
-// and vertex order, its vertices mapped onto the other surface through the spherical correspondence.
-enum class Topology { Metamesh, Source, Target };
+// metamesh (default): the exact overlay of the two warped embeddings, simplified with both ends in view
+// (engine/metamesh/simplify_two_ended.hpp). overlay: that overlay unsimplified, both ends the inputs
+// exactly. pseudo: the paper's pseudo-metamesh (3.5). source / target: the morph on that input's own
+// mesh and vertex order, its vertices mapped onto the other surface through the spherical
+// correspondence.
+enum class Topology { Metamesh, Overlay, Pseudo, Source, Target };
 
 // How the frames move between t = 0 and t = 1: `pose` (default) interpolates the shapes in a common
 // frame and the pose separately (engine/morph/pose_path.hpp); `linear` is eq. (7) in the inputs' own
@@ -43,7 +46,8 @@ struct MorphOptions {
   // Sweeps of area-target relaxation of each warped embedding whose warp went vertex by vertex or held
   // vertices back, features pinned (engine/warp/relax_pinned.hpp).
   int32_t warp_relax_sweeps = 10;
-  MetameshOptions metamesh;
+  MetameshOptions metamesh;    // --topology pseudo
+  TwoEndedOptions two_ended;   // --topology metamesh (the feature points are pinned)
   int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
   GlbOptions glb;                  // DIR/morph.glb (engine/gltf/write_glb.hpp)
   bool keep_unwarped = false;      // keep each sphere as it was before the warp (MorphSide::unwarped)
@@ -79,7 +83,7 @@ struct MorphComputation {
   double residual = 0.0;  // largest sphere distance of a feature pair after the warp
   TriMesh start;
   std::vector<Vec3> end;
-  std::optional<MetameshReport> metamesh;  // Topology::Metamesh only
+  nlohmann::json metamesh_report;
   double t_read = 0, t_sphere = 0, t_warp = 0, t_meta = 0;
 };
 

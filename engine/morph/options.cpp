@@ -7,9 +7,11 @@ namespace mm {
 
 Topology parse_topology(const std::string& s) {
   if (s == "metamesh") return Topology::Metamesh;
+  if (s == "overlay") return Topology::Overlay;
+  if (s == "pseudo") return Topology::Pseudo;
   if (s == "source") return Topology::Source;
   if (s == "target") return Topology::Target;
-  throw OptionError("unknown topology '" + s + "' (metamesh, source or target)");
+  throw OptionError("unknown topology '" + s + "' (metamesh, overlay, pseudo, source or target)");
 }
 
 Precision parse_precision(const std::string& s) {
@@ -29,6 +31,8 @@ const char* to_string(Interpolation i) { return i == Interpolation::Pose ? "pose
 const char* to_string(Topology t) {
   switch (t) {
     case Topology::Metamesh: return "metamesh";
+    case Topology::Overlay: return "overlay";
+    case Topology::Pseudo: return "pseudo";
     case Topology::Source: return "source";
     case Topology::Target: return "target";
   }
