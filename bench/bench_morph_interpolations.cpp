@@ -37,7 +37,7 @@ const MorphComputation& morph_of(const std::string& key, const Input& in) {
   if (it != cache.end()) return it->second;
   MorphOptions opt;
   opt.features = in.features;
-  return cache.emplace(key, compute_morph(in.source, in.target, opt)).first->second;
+  return cache.emplace(key, compute_morph(in.source, in.target, opt, Exec{})).first->second;
 }
 
 double common_volume(const std::vector<Vec3>& V, const std::vector<Tri>& F, const PosePath& pose, double t) {

@@ -14,6 +14,7 @@ namespace {
 struct BatchArgs {
   std::string manifest, out, shard = "1/1";
   BatchOptions opt;
+  Exec exec;
   bool quiet = false;
 };
 
@@ -29,12 +30,11 @@ int run(BatchArgs& a) {
     a.opt.shard_k = std::stoi(a.shard.substr(0, slash));
     a.opt.shard_n = std::stoi(a.shard.substr(slash + 1));
   } catch (const std::exception&) {
-    throw InputError("--shard '" + a.shard + "': expected K/N, e.g. 2/4");
+    throw OptionError("--shard '" + a.shard + "': expected K/N, e.g. 2/4");
   }
   a.opt.progress = !a.quiet;
-  ThreadScope threads(a.opt.morph.exec);
   std::signal(SIGINT, on_sigint);
-  const nlohmann::json s = run_batch(a.manifest, a.out, a.opt);
+  const nlohmann::json s = run_batch(a.manifest, a.out, a.opt, a.exec);
   std::signal(SIGINT, SIG_DFL);
   const nlohmann::json& t = s["totals"];
   std::cout << "batch: " << t["ok"] << " ok, " << t["failed"] << " failed, " << t["interrupted"]
@@ -44,7 +44,9 @@ int run(BatchArgs& a) {
   for (const nlohmann::json& p : s["pairs"])
     if (p["status"] == "failed") std::cout << "  failed: " << p["name"].get<std::string>() << ": " << p["error"].get<std::string>() << "\n";
   if (t["interrupted"].get<int64_t>() > 0) return 130;
-  return t["failed"].get<int64_t>() > 0 ? 1 : 0;
+  for (const nlohmann::json& p : s["pairs"])
+    if (p.value("exit_status", 0) == kExitInternal) return kExitInternal;  // a bug outranks a failure
+  return t["failed"].get<int64_t>() > 0 ? kExitFailure : 0;
 }
 
 Register reg(50, [](CLI::App& app, int* status) {
@@ -58,7 +60,7 @@ Register reg(50, [](CLI::App& app, int* status) {
   sub->add_option("--shard", a->shard, "take shard K of N of the manifest (K/N, 1-based)")->capture_default_str();
   sub->add_flag("--resume", a->opt.resume, "skip pairs whose output is complete");
   sub->add_flag("--quiet", a->quiet, "no progress lines on stderr");
-  add_exec_options(*sub, a->opt.morph.exec);
+  add_exec_options(*sub, a->exec);
   sub->callback([a, status] { *status = run(*a); });
 });
 
@@ -70,9 +72,7 @@ Register merge(51, [](CLI::App& app, int* status) {
   sub->add_option("-o,--output", *out, "merged summary")->required();
   sub->callback([inputs, out, status] {
     const nlohmann::json m = merge_batches(*inputs);
-    std::ofstream f(*out);
-    f << m.dump(2) << "\n";
-    if (!f) throw Error(*out + ": write failed");
+    write_file(*out, m.dump(2) + "\n");
     std::cout << "merged " << inputs->size() << " shards: " << m["totals"]["pairs"] << " pairs\n";
     *status = m["totals"]["failed"].get<int64_t>() > 0 ? 1 : 0;
   });

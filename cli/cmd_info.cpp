@@ -86,7 +86,6 @@ void print_text(const std::string& file, const MeshStats& s, const Defects& d) {
 }
 
 int run(const InfoArgs& a) {
-  ThreadScope threads(a.exec);
   const TriMesh mesh = read_mesh(a.file);
   const MeshStats s = analyze_mesh(mesh);
   Defects d;

@@ -13,6 +13,7 @@ struct MorphArgs {
                                               frame_precision = "single", glb_compression = "none";
   int32_t frames = 30;
   MorphOptions opt;
+  Exec exec;
 };
 
 void add_morph_options(CLI::App& sub, MorphArgs& a) {
@@ -68,18 +69,17 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
   sub.add_option("--glb-compression", a.glb_compression,
                  "none: float attributes; quantize: 16-bit positions, 8-bit normals (KHR_mesh_quantization)")
       ->capture_default_str();
-  add_exec_options(sub, a.opt.exec);
+  add_exec_options(sub, a.exec);
 }
 
 int run(MorphArgs& a) {
-  ThreadScope threads(a.opt.exec);
   a.opt.features = a.features;
   a.opt.frames = a.frames;
   a.opt.topology = parse_topology(a.topology);
   a.opt.interpolation = parse_interpolation(a.interpolation);
   a.opt.frame_precision = parse_precision(a.frame_precision);
   a.opt.glb.compression = parse_glb_compression(a.glb_compression);
-  const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.out, [](const std::string& stage) {
+  const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.exec, a.out, [](const std::string& stage) {
     std::cerr << "metamorph: " << stage << "\n";
   });
   for (const auto& w : r["warp"]["warnings"]) std::cerr << "metamorph: warning: " << w.get<std::string>() << "\n";

@@ -28,10 +28,9 @@ struct ServeArgs {
 bool loopback(const std::string& host) { return host == "127.0.0.1" || host == "localhost" || host == "::1"; }
 
 int run(ServeArgs& a) {
-  ThreadScope threads(a.exec);
   ServeOptions opt = a.opt;
   if (!a.root.empty()) {
-    if (!fs::is_directory(a.root)) throw InputError("--root " + a.root + ": not a folder");
+    if (!fs::is_directory(a.root)) throw OptionError("--root " + a.root + ": not a folder");
     opt.root = fs::canonical(a.root);
   }
   opt.web_dir = a.web;

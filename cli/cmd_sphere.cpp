@@ -18,16 +18,16 @@ struct SphereArgs {
   std::string input, out, report;
   bool no_relax = false;
   SphereOptions opt;
+  Exec exec;
 };
 
 int run(SphereArgs& a) {
-  ThreadScope threads(a.opt.exec);
   MorphInput in = prepare_input(read_mesh(a.input), a.input);
   for (const std::string& w : in.warnings) std::cerr << "metamorph: warning: " << w << "\n";
   TriMesh& mesh = in.mesh;
   apply_pose(pca_pose(mesh.V, mesh.F), mesh.V);
   a.opt.relax = !a.no_relax;
-  const SphereResult res = sphere_map(mesh, a.opt);
+  const SphereResult res = sphere_map(mesh, a.opt, a.exec);
 
   // Back to the file's numbering; vertices the file does not reference are written at the origin.
   TriMesh out;
@@ -39,11 +39,7 @@ int run(SphereArgs& a) {
   write_mesh(a.out, out);
 
   const nlohmann::json rep = res.report.to_json();
-  if (!a.report.empty()) {
-    std::ofstream f(a.report);
-    f << rep.dump(2) << "\n";
-    if (!f) throw Error(a.report + ": cannot write the report");
-  }
+  if (!a.report.empty()) write_file(a.report, rep.dump(2) + "\n");
   const SphereReport& r = res.report;
   std::cout << "sphere: " << in.mesh.num_vertices() << " vertices, path " << r.path << " (coarse "
             << r.coarse_vertices << "), " << r.splits << " splits (" << r.kernel_splits + r.bisector_splits + r.repaired_splits
@@ -79,7 +75,7 @@ Register reg(30, [](CLI::App& app, int* status) {
   sub->add_option("--relax-iterations", a->opt.relax_iterations, "final relaxation sweeps at full resolution")
       ->check(CLI::Range(0, 100000))->capture_default_str();
   sub->add_flag("--tetrahedron", a->opt.force_tetrahedron, "skip the flattening: the guaranteed path");
-  add_exec_options(*sub, a->opt.exec);
+  add_exec_options(*sub, a->exec);
   sub->callback([a, status] { *status = run(*a); });
 });
 

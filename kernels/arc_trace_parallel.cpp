@@ -18,7 +18,7 @@ void trace_arcs(const ArcMesh& M, const std::vector<Vec3>& P, const std::vector<
   const size_t n = arcs.size();
   out.offset.assign(n + 1, 0);
   constexpr size_t kGrain = 1024;
-  mm::for_range(false, size_t{0}, n, kGrain, [&](size_t lo, size_t hi) {
+  mm::for_range(exec, size_t{0}, n, kGrain, [&](size_t lo, size_t hi) {
     for (size_t i = lo; i < hi; ++i) {
       const auto [a, b] = arcs[i];
       out.offset[i + 1] = walk_arc(M, P[a], P[b], where[a], where[b], [](int32_t) {});
@@ -26,7 +26,7 @@ void trace_arcs(const ArcMesh& M, const std::vector<Vec3>& P, const std::vector<
   });
   for (size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
   out.code.resize(static_cast<size_t>(out.offset[n]));
-  mm::for_range(false, size_t{0}, n, kGrain, [&](size_t lo, size_t hi) {
+  mm::for_range(exec, size_t{0}, n, kGrain, [&](size_t lo, size_t hi) {
     for (size_t i = lo; i < hi; ++i) {
       const auto [a, b] = arcs[i];
       int32_t* dst = out.code.data() + out.offset[i];

@@ -67,7 +67,7 @@ class FaceBoxTree {
         a();
         b();
       } else {
-        mm::parallel_invoke(false, a, b);
+        mm::parallel_invoke(Exec{false, 0}, a, b);  // in the dispatcher's arena
       }
     }
     void self(size_t n, size_t lo, size_t hi) const {

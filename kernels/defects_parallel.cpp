@@ -15,18 +15,20 @@ namespace mm {
 
 int64_t folded_edges(const std::vector<Vec3>& V, const std::vector<Tri>& F, double dot_threshold, const Exec& exec) {
   if (exec.serial) return folded_edges_serial(V, F, dot_threshold);
-  const defects::FoldSetup s = defects::fold_setup(V, F, false);
+  const defects::FoldSetup s = defects::fold_setup(V, F, exec);
   return mm::parallel_reduce(
-      tbb::blocked_range<size_t>(0, V.size(), 4096), int64_t{0},
+      exec, tbb::blocked_range<size_t>(0, V.size(), 4096), int64_t{0},
       [&](const tbb::blocked_range<size_t>& r, int64_t n) {
         return n + defects::folded_in(s, dot_threshold, r.begin(), r.end());
       },
       [](int64_t a, int64_t b) { return a + b; });
 }
 
-int64_t self_intersections(const std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& exec,
-                           std::vector<FacePair>* pairs) {
-  if (exec.serial) return self_intersections_serial(V, F, pairs);
+namespace {
+
+// The parallel path inside exec's arena.
+int64_t self_intersections_in_arena(const std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& exec,
+                                    std::vector<FacePair>* pairs) {
   const defects::IntersectSetup s = defects::intersect_setup(V, F, exec);
   struct Sink {
     int64_t count = 0;
@@ -48,6 +50,14 @@ int64_t self_intersections(const std::vector<Vec3>& V, const std::vector<Tri>& F
     defects::finish_pairs(s.collinear, *pairs, false);
   }
   return n;
+}
+
+}  // namespace
+
+int64_t self_intersections(const std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& exec,
+                           std::vector<FacePair>* pairs) {
+  if (exec.serial) return self_intersections_serial(V, F, pairs);
+  return with_threads(exec, [&] { return self_intersections_in_arena(V, F, exec, pairs); });
 }
 
 }  // namespace mm

@@ -14,10 +14,10 @@ namespace mm {
 
 namespace defects {
 
-FoldSetup fold_setup(const std::vector<Vec3>& V, const std::vector<Tri>& F, bool serial) {
+FoldSetup fold_setup(const std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& exec) {
   FoldSetup s;
   s.normal.resize(F.size());
-  mm::for_range(serial, size_t{0}, F.size(), 4096, [&](size_t lo, size_t hi) {
+  mm::for_range(exec, size_t{0}, F.size(), 4096, [&](size_t lo, size_t hi) {
     for (size_t f = lo; f < hi; ++f) {
       const Tri& t = F[f];
       const Vec3 n = (V[t[1]] - V[t[0]]).cross(V[t[2]] - V[t[0]]);
@@ -66,7 +66,7 @@ int64_t folded_in(const FoldSetup& s, double dot_threshold, size_t lo, size_t hi
 
 IntersectSetup intersect_setup(const std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& exec) {
   std::vector<uint8_t> flat(F.size());
-  mm::for_range(exec.serial, size_t{0}, F.size(), 4096, [&](size_t lo, size_t hi) {
+  mm::for_range(exec, size_t{0}, F.size(), 4096, [&](size_t lo, size_t hi) {
     for (size_t f = lo; f < hi; ++f) flat[f] = collinear(V[F[f][0]], V[F[f][1]], V[F[f][2]]);
   });
   std::vector<int32_t> collinear_faces, faces;
@@ -86,7 +86,7 @@ void finish_pairs(const std::vector<int32_t>& collinear, std::vector<FacePair>& 
 }  // namespace defects
 
 int64_t folded_edges_serial(const std::vector<Vec3>& V, const std::vector<Tri>& F, double dot_threshold) {
-  const defects::FoldSetup s = defects::fold_setup(V, F, true);
+  const defects::FoldSetup s = defects::fold_setup(V, F, Exec{true, 0});
   return defects::folded_in(s, dot_threshold, 0, V.size());
 }
 

@@ -16,7 +16,7 @@ struct FoldSetup {
   std::vector<int32_t> upper;  // the other vertex of each halfedge
   std::vector<int32_t> face;   // its face
 };
-FoldSetup fold_setup(const std::vector<Vec3>& V, const std::vector<Tri>& F, bool serial);
+FoldSetup fold_setup(const std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& exec);
 
 // Folded edges among those whose lower vertex is in [lo, hi).
 int64_t folded_in(const FoldSetup& s, double dot_threshold, size_t lo, size_t hi);

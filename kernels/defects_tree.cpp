@@ -38,7 +38,7 @@ FaceBoxTree::FaceBoxTree(const std::vector<Vec3>& V, const std::vector<Tri>& F, 
                          const Exec& exec) {
   const size_t n = faces.size();
   std::vector<Item> items(n);
-  mm::for_range(exec.serial, size_t{0}, n, 4096, [&](size_t lo, size_t hi) {
+  mm::for_range(exec, size_t{0}, n, 4096, [&](size_t lo, size_t hi) {
     for (size_t i = lo; i < hi; ++i) {
       const Box3f b = face_box(V, F[faces[i]]);
       for (int k = 0; k < 3; ++k) items[i].c[k] = 0.5f * b.lo[k] + 0.5f * b.hi[k];
@@ -84,7 +84,7 @@ Box3f FaceBoxTree::build(const std::vector<Vec3>& V, const std::vector<Tri>& F, 
     left.hi[axis] = right.lo[axis] = items[mid].c[axis];
     Box3f l, r;
     mm::parallel_invoke(
-        serial || hi - lo < 8192, [&] { l = build(V, F, items, left, 2 * node + 1, lo, mid, serial); },
+        Exec{serial || hi - lo < 8192, 0}, [&] { l = build(V, F, items, left, 2 * node + 1, lo, mid, serial); },
         [&] { r = build(V, F, items, right, 2 * node + 2, mid, hi, serial); });
     b = merge(l, r);
   }

@@ -34,6 +34,7 @@ struct RbfField {
   std::vector<Vec3> alpha;    // coefficients alpha_i (one 3-vector per center)
   Vec3 a0 = Vec3::Zero();     // polynomial P(p) = a0 + A p
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  bool linear = false;        // A was fitted (the linear polynomial); false: the constant a0 only
   // Culling grid (rbf_build_cells): grid^3 cells over [-1, 1]^3, cell k lists
   // cell_centers[cell_offset[k] .. cell_offset[k+1]); the extra last cell lists every center.
   int32_t grid = 0;
@@ -70,8 +71,8 @@ inline Vec3 rbf_eval(const RbfField& f, const Vec3& p) {
 // max_j |out[j] - in[j]|.
 double rbf_displace_range(const RbfField& f, const Vec3* in, Vec3* out, size_t lo, size_t hi);
 
-// The whole array, serial or TBB by exec.serial (bitwise the same; the thread count is the caller's
-// tbb::global_control, e.g. the CLI's ThreadScope). out must not alias in; resized to in.size().
+// The whole array, serial or TBB with exec's thread count (bitwise the same). out must not alias in;
+// resized to in.size().
 // Returns the largest vertex displacement (chord length).
 double rbf_displace(const RbfField& f, const std::vector<Vec3>& in, std::vector<Vec3>& out, const Exec& exec);
 

@@ -76,14 +76,14 @@ TEST(Manifest, ShardsPartitionIt) {
     EXPECT_EQ(seen.size(), all.size());
     for (const BatchPair& p : all) EXPECT_EQ(seen.count(p.name), 1u) << n;
   }
-  EXPECT_THROW(shard(all, 0, 3), InputError);
-  EXPECT_THROW(shard(all, 4, 3), InputError);
+  EXPECT_THROW(shard(all, 0, 3), OptionError);
+  EXPECT_THROW(shard(all, 4, 3), OptionError);
 }
 
 TEST(Batch, IsolatesFailuresAndMatchesMorph) {
   const fs::path d = test::temp_dir("batch");
   const fs::path m = write_manifest(d);
-  const nlohmann::json s = run_batch(m.string(), d / "out", quick());
+  const nlohmann::json s = run_batch(m.string(), d / "out", quick(), Exec{});
   EXPECT_EQ(s["totals"]["ok"], 2);
   EXPECT_EQ(s["totals"]["failed"], 1);
   EXPECT_EQ(s["pairs"][1]["status"], "failed");
@@ -93,7 +93,7 @@ TEST(Batch, IsolatesFailuresAndMatchesMorph) {
   // The batch's output equals metamorph morph's on the same pair.
   MorphOptions mo = quick().morph;
   mo.frames = 3;
-  morph_files("gen:icosphere:2", "gen:plate:4", mo, d / "single");
+  morph_files("gen:icosphere:2", "gen:plate:4", mo, Exec{}, d / "single");
   for (const char* f : {"meta_source.obj", "meta_target.obj", "frames/frame_0002.obj"})
     EXPECT_EQ(slurp(d / "out" / "sphere-plate" / f), slurp(d / "single" / f)) << f;
 }
@@ -101,23 +101,32 @@ TEST(Batch, IsolatesFailuresAndMatchesMorph) {
 TEST(Batch, ResumeSkipsCompletePairs) {
   const fs::path d = test::temp_dir("resume");
   const fs::path m = write_manifest(d);
-  run_batch(m.string(), d / "out", quick());
+  run_batch(m.string(), d / "out", quick(), Exec{});
   const auto stamp = fs::last_write_time(d / "out" / "sphere-plate" / "report.json");
   fs::remove_all(d / "out" / "plate-sphere");  // as if the batch had been killed before this pair
   BatchOptions o = quick();
   o.resume = true;
-  const nlohmann::json s = run_batch(m.string(), d / "out", o);
+  const nlohmann::json s = run_batch(m.string(), d / "out", o, Exec{});
   EXPECT_EQ(s["pairs"][0]["status"], "complete (resumed)");
   EXPECT_EQ(s["pairs"][2]["status"], "ok");
   EXPECT_EQ(fs::last_write_time(d / "out" / "sphere-plate" / "report.json"), stamp);
   EXPECT_TRUE(output_complete(d / "out" / "plate-sphere", read_manifest(m.string())[2]));
+  // A report that lost its fields (or never was JSON) makes the output incomplete, never a crash.
+  const BatchPair p = read_manifest(m.string())[0];
+  for (const char* bad : {R"({"options": 1, "source": [2]})", R"({"options": {}, "source": {"path": 3}})", "{", ""}) {
+    test::write_text(d / "out" / "sphere-plate" / "report.json", bad);
+    EXPECT_FALSE(output_complete(d / "out" / "sphere-plate", p)) << bad;
+  }
+  o.resume = true;
+  const nlohmann::json again = run_batch(m.string(), d / "out", o, Exec{});
+  EXPECT_EQ(again["pairs"][0]["status"], "ok");  // morphed again
 }
 
 TEST(Batch, StopFlagInterruptsCleanly) {
   const fs::path d = test::temp_dir("stop");
   const fs::path m = write_manifest(d);
   batch_stop_flag() = true;
-  const nlohmann::json s = run_batch(m.string(), d / "out", quick());
+  const nlohmann::json s = run_batch(m.string(), d / "out", quick(), Exec{});
   batch_stop_flag() = false;
   EXPECT_EQ(s["totals"]["interrupted"], 3);
   EXPECT_FALSE(fs::exists(d / "out" / "sphere-plate"));
@@ -129,9 +138,9 @@ TEST(Batch, MergeJoinsShardsInManifestOrderAndRefusesMismatchedShards) {
   BatchOptions o = quick();
   o.shard_n = 2;
   o.shard_k = 1;
-  run_batch(m.string(), d / "s1", o);
+  run_batch(m.string(), d / "s1", o, Exec{});
   o.shard_k = 2;
-  run_batch(m.string(), d / "s2", o);
+  run_batch(m.string(), d / "s2", o, Exec{});
   const nlohmann::json j = merge_batches({(d / "s1/batch.json").string(), (d / "s2/batch.json").string()});
   EXPECT_EQ(j["totals"]["pairs"], 3);
   EXPECT_EQ(j["totals"]["failed"], 1);

@@ -212,10 +212,10 @@ TEST_F(GltfWrite, SerialAndParallelFilesAreIdentical) {
 TEST_F(GltfWrite, FewerThanTwoKeysOrNoDurationIsRefusedAndWritesNothing) {
   GlbOptions opt;
   opt.keys = 1;
-  EXPECT_THROW(write_glb(file("a.glb"), path.mesh.F, path, false, opt, Exec{}), InputError);
+  EXPECT_THROW(write_glb(file("a.glb"), path.mesh.F, path, false, opt, Exec{}), OptionError);
   opt.keys = 3;
   opt.duration = 0;
-  EXPECT_THROW(write_glb(file("a.glb"), path.mesh.F, path, false, opt, Exec{}), InputError);
+  EXPECT_THROW(write_glb(file("a.glb"), path.mesh.F, path, false, opt, Exec{}), OptionError);
   EXPECT_FALSE(fs::exists(file("a.glb")));
 }
 

@@ -33,13 +33,13 @@ void expect_exact_ends(const Overlay& o, const TriMesh& src, const TriMesh& tgt)
   EXPECT_NEAR(volume(o.target_pos, o.F), volume(tgt.V, tgt.F), 1e-11 * std::abs(volume(tgt.V, tgt.F)));
 }
 
-Overlay overlay_of(const Input& a, const Input& b, const Exec& exec = {}) {
+Overlay overlay_of(const Input& a, const Input& b, const Exec& exec) {
   return build_overlay(a.mesh, a.S, b.mesh, b.S, exec);
 }
 
 TEST(Overlay, GenericPairIsValidWithExactEnds) {
   const Input a = make_input(0, 3, 1, 11), b = make_input(1, 4, 2, 29);
-  const Overlay o = overlay_of(a, b);
+  const Overlay o = overlay_of(a, b, Exec{});
   EXPECT_NO_THROW(validate(o, {}));
   const OverlayReport& r = o.report;
   EXPECT_GT(r.crossings, 0);
@@ -50,7 +50,7 @@ TEST(Overlay, GenericPairIsValidWithExactEnds) {
 
 TEST(Overlay, EveryInputVertexKeepsItsPosition) {
   const Input a = make_input(0, 2, 2, 5), b = make_input(0, 3, 1, 8);
-  const Overlay o = overlay_of(a, b);
+  const Overlay o = overlay_of(a, b, Exec{});
   for (size_t v = 0; v < o.S.size(); ++v) {
     if (o.source_vertex[v] >= 0) {
       EXPECT_EQ(o.source_pos[v], a.mesh.V[o.source_vertex[v]]);
@@ -63,7 +63,7 @@ TEST(Overlay, EveryInputVertexKeepsItsPosition) {
 
 TEST(Overlay, IdenticalEmbeddingsGiveTheMeshItself) {
   const Input a = make_input(0, 3, 2, 3);
-  const Overlay o = overlay_of(a, a);
+  const Overlay o = overlay_of(a, a, Exec{});
   EXPECT_NO_THROW(validate(o, {}));
   EXPECT_EQ(o.report.coincident_vertices, a.mesh.num_vertices());
   EXPECT_EQ(o.report.crossings, 0);
@@ -89,7 +89,7 @@ TEST(Overlay, CoincidentVerticesVerticesOnArcsAndSharedArcs) {
   for (const bool swap : {false, true}) {
     const Input& a = swap ? fine : coarse;
     const Input& b = swap ? coarse : fine;
-    const Overlay o = overlay_of(a, b);
+    const Overlay o = overlay_of(a, b, Exec{});
     EXPECT_NO_THROW(validate(o, {}));
     EXPECT_EQ(o.report.coincident_vertices, 6);
     EXPECT_GT(o.report.vertices_on_edges, 0);
@@ -108,7 +108,7 @@ TEST(Overlay, ArcsThroughVerticesOfTheOtherMesh) {
   const double c = std::sqrt(0.5);
   for (Vec3& s : b.S) s = snap_to_sphere(Vec3(c * s[0] - c * s[1], c * s[0] + c * s[1], s[2]));
   b.mesh.V = fixtures::star_shape(b.S, 1);
-  const Overlay o = overlay_of(a, b);
+  const Overlay o = overlay_of(a, b, Exec{});
   EXPECT_NO_THROW(validate(o, {}));
   EXPECT_GE(o.report.coincident_vertices, 2);
   expect_exact_ends(o, a.mesh, b.mesh);

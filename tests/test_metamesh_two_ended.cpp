@@ -54,8 +54,8 @@ TEST(TwoEnded, ValidSmallerAndWithinToleranceAtBothEnds) {
   HausdorffOptions h;
   h.samples = 20000;
   h.b_on_a = true;
-  const double hs = hausdorff_relative(p.a.mesh, TriMesh{p.o.source_pos, p.o.F}, h);
-  const double ht = hausdorff_relative(p.b.mesh, TriMesh{p.o.target_pos, p.o.F}, h);
+  const double hs = hausdorff_relative(p.a.mesh, TriMesh{p.o.source_pos, p.o.F}, h, Exec{});
+  const double ht = hausdorff_relative(p.b.mesh, TriMesh{p.o.target_pos, p.o.F}, h, Exec{});
   EXPECT_LE(hs, 2 * opt.tolerance);
   EXPECT_LE(ht, 2 * opt.tolerance);
 }

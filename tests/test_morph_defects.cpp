@@ -30,7 +30,7 @@ TEST(MorphDefects, ReportCountsTheInputsAndTheMorphMeshAtFiveTimes) {
   o.frames = 3;
   o.error_samples = 2000;
   o.interpolation = Interpolation::Linear;
-  const nlohmann::json r = morph_files(source, "gen:u-capsule:10", o, dir / "out");
+  const nlohmann::json r = morph_files(source, "gen:u-capsule:10", o, Exec{}, dir / "out");
   const nlohmann::json& d = r["surface_defects"];
   EXPECT_EQ(d["dot_threshold"].get<double>(), kFoldDotThreshold);
   expect_counts(d["source"], src, "source");

@@ -41,7 +41,7 @@ void check_pair(const std::string& pair, bool reverse) {
     opt.features = rev.string();
   }
   SCOPED_TRACE(source + " -> " + target);
-  const MorphComputation c = compute_morph(source, target, opt);
+  const MorphComputation c = compute_morph(source, target, opt, Exec{});
   EXPECT_TRUE(c.warped_src.ok()) << c.warped_src.summary();
   EXPECT_TRUE(c.warped_tgt.ok()) << c.warped_tgt.summary();
   EXPECT_LE(c.residual, 1e-9);
@@ -49,7 +49,8 @@ void check_pair(const std::string& pair, bool reverse) {
   EXPECT_TRUE(st.closed_manifold);
   EXPECT_EQ(st.genus, 0);
   const TriMesh src = read_mesh(source), tgt = read_mesh(target);
-  const double h0 = hausdorff_relative(src, c.start), h1 = hausdorff_relative(tgt, TriMesh{c.end, c.start.F});
+  const double h0 = hausdorff_relative(src, c.start, HausdorffOptions{}, Exec{}),
+               h1 = hausdorff_relative(tgt, TriMesh{c.end, c.start.F}, HausdorffOptions{}, Exec{});
   EXPECT_LE(h0, 0.005);
   EXPECT_LE(h1, 0.005);
   EXPECT_LE(c.start.V.size(), 1.2 * static_cast<double>(src.V.size() + tgt.V.size()));

@@ -164,8 +164,8 @@ TEST(Simplify, ReplayRejectsMismatchedRecord) {
   const TriMesh m = normalized_blob(2);
   SimplifyResult s = simplify(m, to_count(50));
   s.F = m.F;
-  EXPECT_THROW(replay_splits(s), Error);
-  EXPECT_THROW(replay_splits(s, s.record.size() + 1), Error);
+  EXPECT_THROW(replay_splits(s), InternalError);
+  EXPECT_THROW(replay_splits(s, s.record.size() + 1), InternalError);
 }
 
 TEST(Simplify, TopologyCheckerCatchesDefects) {
@@ -215,5 +215,5 @@ TEST(Simplify, StaleQuadricCostsRegressionOnSpot) {
   std::vector<int32_t> to_input;
   const TriMesh c = compact(s, to_input);
   ASSERT_EQ(c.num_vertices(), 2500);
-  EXPECT_LT(hausdorff_relative(m, c), 0.001);
+  EXPECT_LT(hausdorff_relative(m, c, HausdorffOptions{}, Exec{}), 0.001);
 }

@@ -9,27 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "engine/batch/manifest.hpp"
 #include "engine/morph/morph.hpp"
 
 namespace mm {
-
-struct BatchPair {
-  std::string name;                       // output folder name under DIR
-  std::string source, target, features;  // resolved paths (relative ones against the manifest's folder)
-  int32_t frames = 30;
-  Topology topology = Topology::Metamesh;
-  Interpolation interpolation = MorphOptions{}.interpolation;
-};
-
-// Reads a manifest: {"pairs": [{"name", "source", "target", "features"?, "frames"?, "topology"?,
-// "interpolation"?}, ...]}
-// (or the bare array). Throws mm::ReadError if it cannot be read, mm::InputError for bad JSON, a missing
-// key, a wrong type, an unsafe or duplicate name (the message names the manifest and the entry).
-std::vector<BatchPair> read_manifest(const std::string& path);
-
-// Shard K of N (1 <= K <= N): the pairs whose manifest position i satisfies i % N == K - 1. The N shards of
-// a manifest partition it exactly.
-std::vector<BatchPair> shard(const std::vector<BatchPair>& pairs, int32_t k, int32_t n);
 
 struct BatchOptions {
   int32_t jobs = 0;          // pairs morphed at once (0: chosen from the inputs' sizes)
@@ -44,8 +27,9 @@ struct BatchOptions {
 std::atomic<bool>& batch_stop_flag();
 
 // Runs the batch and writes out_dir/batch.json; returns it. Never throws for a failing pair.
+// Each pair runs under exec; concurrent pairs share its threads (one TBB worker pool).
 nlohmann::json run_batch(const std::string& manifest, const std::filesystem::path& out_dir,
-                         const BatchOptions& opt);
+                         const BatchOptions& opt, const Exec& exec);
 
 // Joins shard summaries into one: the pairs in manifest order (shard K/N lists positions K-1, K-1+N, ...),
 // totals recomputed. Throws mm::InputError when two shards report the same pair or the shards split the

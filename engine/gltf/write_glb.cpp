@@ -177,7 +177,7 @@ nlohmann::json GlbReport::to_json() const {
 GlbCompression parse_glb_compression(const std::string& s) {
   if (s == "none") return GlbCompression::None;
   if (s == "quantize") return GlbCompression::Quantize;
-  throw InputError("unknown glb compression '" + s + "' (none or quantize)");
+  throw OptionError("unknown glb compression '" + s + "' (none or quantize)");
 }
 
 const char* to_string(GlbCompression c) { return c == GlbCompression::None ? "none" : "quantize"; }
@@ -185,7 +185,7 @@ const char* to_string(GlbCompression c) { return c == GlbCompression::None ? "no
 // Positions at the times T, side by side on the parallel path.
 std::vector<std::vector<Vec3>> evaluate(const PositionsAt& at, const std::vector<double>& T, const Exec& exec) {
   std::vector<std::vector<Vec3>> P(T.size());
-  mm::for_range(exec.serial, size_t(0), T.size(), 1, [&](size_t lo, size_t hi) {
+  mm::for_range(exec, size_t(0), T.size(), 1, [&](size_t lo, size_t hi) {
     for (size_t i = lo; i < hi; ++i) at(T[i], P[i]);
   });
   return P;
@@ -207,9 +207,9 @@ double chord_error(const std::vector<std::vector<Vec3>>& P, const std::vector<st
 
 GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const PositionsAt& at, bool linear,
                     const GlbOptions& opt, const Exec& exec) {
-  if (opt.keys != 0 && opt.keys < 2) throw InputError("--glb-keys must be 0 (auto) or at least 2");
-  if (!(opt.duration > 0) || !std::isfinite(opt.duration)) throw InputError("--duration must be positive");
-  if (!(opt.key_error > 0)) throw InputError("--glb-key-error must be positive");
+  if (opt.keys != 0 && opt.keys < 2) throw OptionError("--glb-keys must be 0 (auto) or at least 2");
+  if (!(opt.duration > 0) || !std::isfinite(opt.duration)) throw OptionError("--duration must be positive");
+  if (!(opt.key_error > 0)) throw OptionError("--glb-key-error must be positive");
   Timer timer;
   GlbReport rep;
 
@@ -246,7 +246,7 @@ GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const Po
   rep.keys = K;
   rep.targets = K - 1;
   std::vector<std::vector<Vec3>> N(K);
-  mm::for_range(exec.serial, int32_t(0), K, 1, [&](int32_t lo, int32_t hi) {
+  mm::for_range(exec, int32_t(0), K, 1, [&](int32_t lo, int32_t hi) {
     for (int32_t k = lo; k < hi; ++k) vertex_normals(P[k], F, N[k]);
   });
   const size_t n = P[0].size();

@@ -114,17 +114,17 @@ Overlay build_overlay(const TriMesh& source3d, const std::vector<Vec3>& S_src, c
   // Where each vertex lies in the other embedding (the locators validate both embeddings).
   const SphereLocator loc_a(S_src, source3d.F), loc_b(S_tgt, target3d.F);
   std::vector<Location> la, lb;
-  mm::parallel_invoke(exec.serial, [&] { locate(loc_b, S_src, la, exec); }, [&] { locate(loc_a, S_tgt, lb, exec); });
+  mm::parallel_invoke(exec, [&] { locate(loc_b, S_src, la, exec); }, [&] { locate(loc_a, S_tgt, lb, exec); });
   const ArcMesh A = make_arc_mesh(S_src, source3d.F), B = make_arc_mesh(S_tgt, target3d.F);
   OverlayGraph g;
   g.A = &A;
   g.B = &B;
   g.a_in_b.resize(na);
   g.b_in_a.resize(nb);
-  mm::for_range(exec.serial, int32_t{0}, na, 4096, [&](int32_t lo, int32_t hi) {
+  mm::for_range(exec, int32_t{0}, na, 4096, [&](int32_t lo, int32_t hi) {
     for (int32_t i = lo; i < hi; ++i) g.a_in_b[i] = classify(B, S_src[i], la[i].face);
   });
-  mm::for_range(exec.serial, int32_t{0}, nb, 4096, [&](int32_t lo, int32_t hi) {
+  mm::for_range(exec, int32_t{0}, nb, 4096, [&](int32_t lo, int32_t hi) {
     for (int32_t j = lo; j < hi; ++j) g.b_in_a[j] = classify(A, S_tgt[j], lb[j].face);
   });
   g.node_of_b.resize(nb);
@@ -161,7 +161,7 @@ Overlay build_overlay(const TriMesh& source3d, const std::vector<Vec3>& S_src, c
   o.target_pos.resize(n);
   o.source_vertex.assign(n, -1);
   o.target_vertex.assign(n, -1);
-  mm::for_range(exec.serial, int32_t{0}, na, 4096, [&](int32_t lo, int32_t hi) {
+  mm::for_range(exec, int32_t{0}, na, 4096, [&](int32_t lo, int32_t hi) {
     for (int32_t i = lo; i < hi; ++i) {
       o.S[i] = S_src[i];
       o.source_pos[i] = source3d.V[i];
@@ -169,7 +169,7 @@ Overlay build_overlay(const TriMesh& source3d, const std::vector<Vec3>& S_src, c
       o.source_vertex[i] = i;
     }
   });
-  mm::for_range(exec.serial, int32_t{0}, nb, 4096, [&](int32_t lo, int32_t hi) {
+  mm::for_range(exec, int32_t{0}, nb, 4096, [&](int32_t lo, int32_t hi) {
     for (int32_t j = lo; j < hi; ++j) {
       const int32_t v = g.node_of_b[j];
       o.target_vertex[v] = j;
@@ -181,7 +181,7 @@ Overlay build_overlay(const TriMesh& source3d, const std::vector<Vec3>& S_src, c
   });
   // A crossing of source arc (u, v) and target arc (p, q) is at lambda on the chord uv where its plane
   // meets the plane of pq, and at mu on the chord pq: the central projections onto both faces.
-  mm::for_range(exec.serial, int32_t{0}, static_cast<int32_t>(r.crossings), 4096, [&](int32_t lo, int32_t hi) {
+  mm::for_range(exec, int32_t{0}, static_cast<int32_t>(r.crossings), 4096, [&](int32_t lo, int32_t hi) {
     for (int32_t c = lo; c < hi; ++c) {
       const auto [ea_, eb_] = g.crossing_edges[c];
       const int32_t a0 = A.ends[ea_][0], a1 = A.ends[ea_][1], b0 = B.ends[eb_][0], b1 = B.ends[eb_][1];

@@ -59,7 +59,7 @@ class Cells {
     directions();
     const int32_t nn = g_.num_nodes;
     deg_.resize(nn);
-    mm::for_range(exec.serial, int32_t{0}, nn, 2048, [&](int32_t lo, int32_t hi) {
+    mm::for_range(exec, int32_t{0}, nn, 2048, [&](int32_t lo, int32_t hi) {
       std::vector<Dir> tmp;
       for (int32_t n = lo; n < hi; ++n) deg_[n] = order(n, tmp);
     });
@@ -67,18 +67,18 @@ class Cells {
     twin_.assign(ns, -1);
     next_.assign(ns, -1);
     node_of_.assign(ns, -1);
-    mm::for_range(exec.serial, int32_t{0}, nn, 2048, [&](int32_t lo, int32_t hi) {
+    mm::for_range(exec, int32_t{0}, nn, 2048, [&](int32_t lo, int32_t hi) {
       for (int32_t n = lo; n < hi; ++n) link(n);
     });
     // Cells: counted per owning slot, then written at the prefix sums.
     std::vector<int64_t> count(ns + 1, 0);
-    mm::for_range(exec.serial, int64_t{0}, ns, 8192, [&](int64_t lo, int64_t hi) {
+    mm::for_range(exec, int64_t{0}, ns, 8192, [&](int64_t lo, int64_t hi) {
       std::vector<int64_t> cyc;
       for (int64_t s = lo; s < hi; ++s) count[s + 1] = cell(s, cyc) ? static_cast<int64_t>(cyc.size()) - 2 : 0;
     });
     for (int64_t s = 0; s < ns; ++s) count[s + 1] += count[s];
     std::vector<Tri> F(count[ns]);
-    mm::for_range(exec.serial, int64_t{0}, ns, 8192, [&](int64_t lo, int64_t hi) {
+    mm::for_range(exec, int64_t{0}, ns, 8192, [&](int64_t lo, int64_t hi) {
       std::vector<int64_t> cyc;
       std::vector<int32_t> poly;
       std::vector<uint8_t> corner;

@@ -125,7 +125,7 @@ class TwoEnded {
       length_[e] = opt.length_weight * area[e] / static_cast<double>(F_.size());
       Q_[e].assign(n, Quadric{});
     }
-    mm::for_range(exec.serial, int32_t{0}, n, 4096, [&](int32_t lo, int32_t hi) {
+    mm::for_range(exec, int32_t{0}, n, 4096, [&](int32_t lo, int32_t hi) {
       for (int32_t v = lo; v < hi; ++v) {
         const int32_t h0 = out_[v];
         int32_t h = h0;
@@ -140,7 +140,7 @@ class TwoEnded {
     refused_.assign(twin_.size(), 0);
     queued_.assign(n, kNoKey);
     hmark_.assign(twin_.size(), 0);
-    mm::for_range(exec.serial, int32_t{0}, static_cast<int32_t>(twin_.size()), 8192, [&](int32_t lo, int32_t hi) {
+    mm::for_range(exec, int32_t{0}, static_cast<int32_t>(twin_.size()), 8192, [&](int32_t lo, int32_t hi) {
       for (int32_t h = lo; h < hi; ++h) cost_[h] = cost_of(h);
     });
     for (int e = 0; e < 2; ++e) area_[e] = area[e];
@@ -213,7 +213,7 @@ class TwoEnded {
       // collapse itself.
       outcome.assign(taken.size(), kAccepted);
       if (scratch_.size() < taken.size()) scratch_.resize(taken.size());
-      mm::for_range(exec_.serial, size_t{0}, taken.size(), 16, [&](size_t lo, size_t hi) {
+      mm::for_range(exec_, size_t{0}, taken.size(), 16, [&](size_t lo, size_t hi) {
         for (size_t i = lo; i < hi; ++i) outcome[i] = check(taken[i], scratch_[i]);
       });
       pass_grid_[0].clear(), pass_grid_[1].clear();
@@ -260,7 +260,7 @@ class TwoEnded {
           again.push_back(to(x));
         });
       }
-      mm::for_range(exec_.serial, size_t{0}, dirty_.size(), 4096, [&](size_t lo, size_t hi) {
+      mm::for_range(exec_, size_t{0}, dirty_.size(), 4096, [&](size_t lo, size_t hi) {
         for (size_t i = lo; i < hi; ++i) cost_[dirty_[i]] = cost_of(dirty_[i]);
       });
       for (int32_t h : dirty_) refused_[h] = 0;
@@ -333,7 +333,7 @@ class TwoEnded {
     twin_.assign(nh, -1);
     out_.assign(n, -1);
     deg_.assign(n, 0);
-    mm::for_range(exec_.serial, int32_t{0}, n, 4096, [&](int32_t lo, int32_t hi) {
+    mm::for_range(exec_, int32_t{0}, n, 4096, [&](int32_t lo, int32_t hi) {
       for (int32_t a = lo; a < hi; ++a) {
         deg_[a] = start[a + 1] - start[a];
         for (int32_t k = start[a]; k < start[a + 1]; ++k) {
@@ -361,7 +361,7 @@ class TwoEnded {
     for (int32_t v = 0; v < n; ++v) all[v] = Point{S_[v], {P_[0][v], P_[1][v]}};
     const int32_t nh = static_cast<int32_t>(twin_.size());
     std::vector<uint8_t> bent(nh, 0);
-    mm::for_range(exec_.serial, int32_t{0}, nh, 8192, [&](int32_t lo, int32_t hi) {
+    mm::for_range(exec_, int32_t{0}, nh, 8192, [&](int32_t lo, int32_t hi) {
       for (int32_t h = lo; h < hi; ++h) {
         if (h > twin_[h]) continue;
         bool flat = true;

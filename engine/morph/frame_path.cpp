@@ -10,28 +10,12 @@
 
 namespace mm {
 
-Interpolation parse_interpolation(const std::string& s) {
-  if (s == "rigid") return Interpolation::Rigid;
-  if (s == "pose") return Interpolation::Pose;
-  if (s == "linear") return Interpolation::Linear;
-  throw InputError("unknown interpolation '" + s + "' (rigid, pose or linear)");
-}
-
-const char* to_string(Interpolation i) {
-  switch (i) {
-    case Interpolation::Rigid: return "rigid";
-    case Interpolation::Pose: return "pose";
-    case Interpolation::Linear: return "linear";
-  }
-  return "?";
-}
-
 FramePath::FramePath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F,
                      Interpolation mode, const PosePath& pose, const Exec& exec)
     : P0_(P0), P1_(P1), mode_(mode), pose_(pose) {
   if (mode != Interpolation::Rigid) return;
   std::vector<Vec3> C0(P0.size()), C1(P1.size());
-  mm::for_range(exec.serial, size_t(0), P0.size(), 4096, [&](size_t lo, size_t hi) {
+  mm::for_range(exec, size_t(0), P0.size(), 4096, [&](size_t lo, size_t hi) {
     for (size_t i = lo; i < hi; ++i) {
       C0[i] = pose.common_source(P0[i]);
       C1[i] = pose.common_target(P1[i]);

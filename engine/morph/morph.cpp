@@ -35,7 +35,7 @@ TriMesh read_input(const std::string& path) {
     try {
       res = std::stoi(spec.substr(colon + 1));
     } catch (const std::exception&) {
-      throw InputError(path + ": the resolution after the shape name is not a number");
+      throw OptionError(path + ": the resolution after the shape name is not a number");
     }
   }
   return make_shape(spec.substr(0, colon), res);
@@ -47,11 +47,11 @@ void load(Side& s) {
   s.t_read = t.seconds();
 }
 
-void parameterize(Side& s, const SphereOptions& opt) {
+void parameterize(Side& s, const SphereOptions& opt, const Exec& exec) {
   TriMesh n = s.in.mesh;
   s.pose = pca_pose(n.V, n.F);
   apply_pose(s.pose, n.V);
-  s.sphere = sphere_map(n, opt);
+  s.sphere = sphere_map(n, opt, exec);
 }
 
 // The sphere of one input, in the file's own vertex order and faces (dropped vertices at the origin).
@@ -126,21 +126,6 @@ PosePath pose_path(const MorphComputation& c) {
   return make_pose_path(c.src.pose, c.tgt.pose, a, b);
 }
 
-Topology parse_topology(const std::string& s) {
-  if (s == "metamesh") return Topology::Metamesh;
-  if (s == "overlay") return Topology::Overlay;
-  if (s == "pseudo") return Topology::Pseudo;
-  if (s == "source") return Topology::Source;
-  if (s == "target") return Topology::Target;
-  throw InputError("unknown topology '" + s + "' (metamesh, overlay, pseudo, source or target)");
-}
-
-Precision parse_precision(const std::string& s) {
-  if (s == "single") return Precision::Single;
-  if (s == "double") return Precision::Double;
-  throw InputError("unknown precision '" + s + "' (single or double)");
-}
-
 double stage_start_fraction(const std::string& stage) {
   // cow -> horse with 30 frames: read 0.05, sphere 0.66, warp 0.22, metamesh 0.25, error and write 0.6 s.
   static const std::pair<const char*, double> starts[] = {
@@ -150,29 +135,13 @@ double stage_start_fraction(const std::string& stage) {
   return 0.0;
 }
 
-const char* to_string(Topology t) {
-  switch (t) {
-    case Topology::Metamesh: return "metamesh";
-    case Topology::Overlay: return "overlay";
-    case Topology::Pseudo: return "pseudo";
-    case Topology::Source: return "source";
-    case Topology::Target: return "target";
-  }
-  return "?";
-}
+namespace {
 
-MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
-                               const ProgressFn& progress) {
+MorphComputation compute_in_arena(const std::string& source, const std::string& target, const MorphOptions& opt,
+                                  const Exec& exec, const ProgressFn& progress) {
   auto stage = [&](const char* name) {
     if (progress) progress(name);
   };
-  const Exec& exec = opt.exec;
-  SphereOptions sphere_opt = opt.sphere;
-  sphere_opt.exec = exec;
-  WarpOptions warp_opt = opt.warp;
-  warp_opt.exec = exec;
-  MetameshOptions meta_opt = opt.metamesh;
-  meta_opt.exec = exec;
 
   MorphComputation c;
   Side &src = c.src, &tgt = c.tgt;
@@ -182,7 +151,7 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   Timer t;
   // Both inputs are independent until the warp: the parallel path runs them side by side (and a bad
   // source is reported before a bad target on both paths).
-  auto both = [&](auto&& f) { mm::parallel_invoke(exec.serial, [&] { f(src); }, [&] { f(tgt); }); };
+  auto both = [&](auto&& f) { mm::parallel_invoke(exec, [&] { f(src); }, [&] { f(tgt); }); };
   both(load);
   c.t_read = t.seconds();
 
@@ -192,13 +161,13 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
 
   stage("sphere");
   t.reset();
-  both([&](Side& s) { parameterize(s, sphere_opt); });
+  both([&](Side& s) { parameterize(s, opt.sphere, exec); });
   c.t_sphere = t.seconds();
 
   if (opt.keep_unwarped) both([](Side& s) { s.unwarped = s.sphere.S; });
   stage("warp");
   t.reset();
-  c.warp = warp_embeddings(src.sphere.S, src.in.mesh.F, tgt.sphere.S, tgt.in.mesh.F, c.pairs, warp_opt);
+  c.warp = warp_embeddings(src.sphere.S, src.in.mesh.F, tgt.sphere.S, tgt.in.mesh.F, c.pairs, opt.warp, exec);
   // Only a side whose warp went vertex by vertex or held vertices back has crushed faces to relax.
   both([&](Side& s) {
     const bool is_src = &s == &src;
@@ -213,7 +182,7 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   c.warped_src = validate_sphere_embedding(src.sphere.S, src.in.mesh.F, exec);
   c.warped_tgt = validate_sphere_embedding(tgt.sphere.S, tgt.in.mesh.F, exec);
   if (!c.warped_src.ok() || !c.warped_tgt.ok())
-    throw Error("warped embedding invalid: source " + c.warped_src.summary() + "; target " +
+    throw InternalError("warped embedding invalid: source " + c.warped_src.summary() + "; target " +
                 c.warped_tgt.summary());
   for (const FeaturePair& p : c.pairs)
     c.residual = std::max(c.residual, (src.sphere.S[p.source] - tgt.sphere.S[p.target]).norm());
@@ -232,7 +201,7 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
     c.start.V = std::move(o.source_pos);
     c.end = std::move(o.target_pos);
   } else if (opt.topology == Topology::Pseudo) {
-    Metamesh m = build_metamesh(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, meta_opt);
+    Metamesh m = build_metamesh(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, opt.metamesh, exec);
     c.metamesh_report = m.report;
     c.start.F = std::move(m.F);
     c.start.V = std::move(m.source_pos);
@@ -249,18 +218,18 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
   return c;
 }
 
-nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
-                           const std::filesystem::path& out_dir, const ProgressFn& progress,
-                           const ComputedFn& computed) {
+nlohmann::json morph_in_arena(const std::string& source, const std::string& target, const MorphOptions& opt,
+                              const Exec& exec, const std::filesystem::path& out_dir, const ProgressFn& progress,
+                              const ComputedFn& computed) {
   auto stage = [&](const char* name) {
     if (progress) progress(name);
   };
   Timer total, t;
-  const Exec& exec = opt.exec;
-  if (opt.frames < 0) throw InputError("--frames must be >= 0");
+  if (opt.frames < 0) throw OptionError("--frames must be >= 0");
   if (opt.glb.enabled && ((opt.glb.keys != 0 && opt.glb.keys < 2) || !(opt.glb.duration > 0)))
-    throw InputError("--glb-keys must be 0 (auto) or >= 2, and --duration > 0");
-  MorphComputation c = compute_morph(source, target, opt, progress);
+    throw OptionError("--glb-keys must be 0 (auto) or >= 2, and --duration > 0");
+  StagingDir out(out_dir);  // first: an output folder that cannot be written fails before the work
+  MorphComputation c = compute_in_arena(source, target, opt, exec, progress);
   if (computed) computed(c);
   const Side &src = c.src, &tgt = c.tgt;
   const TriMesh& start = c.start;
@@ -316,13 +285,12 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
     // The two sides side by side: their serial parts (BVH and KD-tree builds) overlap.
     nlohmann::json source_errors, target_errors;
     mm::parallel_invoke(
-        exec.serial, [&] { source_errors = sides(src.in.mesh, start, "source", source_exact); },
+        exec, [&] { source_errors = sides(src.in.mesh, start, "source", source_exact); },
         [&] { target_errors = sides(tgt.in.mesh, end_mesh, "target", target_exact); });
     errors.update(source_errors);
     errors.update(target_errors);
     t_error = te.seconds();
   };
-  StagingDir out(out_dir);
   auto write = [&] {
     Timer tw;
     write_mesh((out.path() / "meta_source.obj").string(), start);
@@ -348,7 +316,7 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
   };
   if (opt.error_samples > 0) stage("error");
   stage("write");
-  mm::parallel_invoke(exec.serial, [&] { measure(); measure_defects(); }, write);
+  mm::parallel_invoke(exec, [&] { measure(); measure_defects(); }, write);
 
   nlohmann::json report = {
       {"source", side_json(src)},
@@ -390,13 +358,22 @@ nlohmann::json morph_files(const std::string& source, const std::string& target,
         {"write", t_write},
         {"frame_setup", t_path},
         {"total", total.seconds()}}}};
-  {
-    std::ofstream f(out.path() / "report.json");
-    f << report.dump(2) << "\n";
-    if (!f) throw Error((out.path() / "report.json").string() + ": write failed");
-  }
+  write_file((out.path() / "report.json").string(), report.dump(2) + "\n");
   out.commit();
   return report;
+}
+
+}  // namespace
+
+MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
+                               const Exec& exec, const ProgressFn& progress) {
+  return with_threads(exec, [&] { return compute_in_arena(source, target, opt, exec, progress); });
+}
+
+nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
+                           const Exec& exec, const std::filesystem::path& out_dir, const ProgressFn& progress,
+                           const ComputedFn& computed) {
+  return with_threads(exec, [&] { return morph_in_arena(source, target, opt, exec, out_dir, progress, computed); });
 }
 
 }  // namespace mm

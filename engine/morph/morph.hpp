@@ -47,7 +47,6 @@ struct MorphOptions {
   int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
   GlbOptions glb;                  // DIR/morph.glb (engine/gltf/write_glb.hpp)
   bool keep_unwarped = false;      // keep each sphere as it was before the warp (MorphSide::unwarped)
-  Exec exec;                       // overrides the exec of every stage
 };
 
 // Called at the start of each stage ("read", "sphere", "warp", "metamesh", "error", "write"). It may
@@ -84,9 +83,9 @@ struct MorphComputation {
   double t_read = 0, t_sphere = 0, t_warp = 0, t_meta = 0;
 };
 
-// Stages 3.1-3.6 in memory.
+// Stages 3.1-3.6 in memory, every stage under exec.
 MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
-                               const ProgressFn& progress = {});
+                               const Exec& exec, const ProgressFn& progress = {});
 
 // The pose path of the morph (engine/morph/pose_path.hpp): the PCA poses of both inputs, the feature
 // points in input coordinates.
@@ -94,12 +93,13 @@ PosePath pose_path(const MorphComputation& c);
 
 // Morphs SOURCE into TARGET and writes out_dir (see README: meta_source.obj, meta_target.obj,
 // sphere_source.obj, sphere_target.obj, frames/frame_NNNN.obj, report.json). Returns the report.
-// Throws mm::ReadError / mm::InputError for bad inputs and mm::Error when a stage cannot finish; nothing
-// is left at out_dir then.
+// Throws mm::ReadError / mm::InputError for bad inputs, mm::OptionError for bad options, mm::Error when a
+// stage cannot finish (a full disk included) and mm::InternalError for a broken invariant; nothing is left
+// at out_dir then.
 // computed: called with the computation before the files are written (the workbench keeps its views).
 using ComputedFn = std::function<void(const MorphComputation&)>;
 nlohmann::json morph_files(const std::string& source, const std::string& target, const MorphOptions& opt,
-                           const std::filesystem::path& out_dir, const ProgressFn& progress = {},
+                           const Exec& exec, const std::filesystem::path& out_dir, const ProgressFn& progress = {},
                            const ComputedFn& computed = {});
 
 Topology parse_topology(const std::string& s);

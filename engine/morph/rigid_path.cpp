@@ -198,7 +198,7 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
   face_.resize(m);
   std::vector<char> capped(m);
   std::vector<double> weight(m), hw(3 * static_cast<size_t>(m)), area(m);
-  mm::for_range(exec.serial, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
+  mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
     for (int32_t f = lo; f < hi; ++f) {
       const Tri& t = F[f];
       const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};
@@ -237,14 +237,14 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
   std::vector<double> angle(m);
   std::vector<Vec3> axis(m);
   mm::parallel_invoke(
-      exec.serial,
+      exec,
       [&] {
         Timer tf;
         chol_ = std::make_unique<SparseCholesky>(A);
         report_.factor_seconds = tf.seconds();
       },
       [&] {
-        mm::for_range(exec.serial, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
+        mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
           for (int32_t f = lo; f < hi; ++f) {
             const Tri& t = F[f];
             const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};

@@ -12,7 +12,7 @@ RigidityError rigidity_error(const std::vector<Vec3>& P0, const std::vector<Vec3
                              const Exec& exec) {
   const int64_t m = static_cast<int64_t>(F.size());
   std::vector<double> err(m, -1.0), area(m, 0.0);  // err < 0: not measured
-  mm::for_range(exec.serial, int64_t(0), m, 4096, [&](int64_t lo, int64_t hi) {
+  mm::for_range(exec, int64_t(0), m, 4096, [&](int64_t lo, int64_t hi) {
     for (int64_t f = lo; f < hi; ++f) {
       const Tri& t = F[f];
       const Vec3 e0 = P0[t[1]] - P0[t[0]], e1 = P0[t[2]] - P0[t[0]];

@@ -30,7 +30,8 @@ void error_reply(httplib::Response& res, int status, const std::string& message)
   json_reply(res, {{"error", message}}, status);
 }
 
-// Runs a handler; mm errors become JSON answers (422 invalid input, 400 unreadable, 429 busy, 500 else).
+// Runs a handler; mm errors become JSON answers (422 invalid input or option, 400 unreadable, 429 busy, 500
+// else, an internal error included).
 template <class F>
 httplib::Server::Handler guarded(F f) {
   return [f](const httplib::Request& req, httplib::Response& res) {
@@ -39,6 +40,8 @@ httplib::Server::Handler guarded(F f) {
     } catch (const BusyError& e) {
       error_reply(res, 429, e.what());
     } catch (const InputError& e) {
+      error_reply(res, 422, e.what());
+    } catch (const OptionError& e) {
       error_reply(res, 422, e.what());
     } catch (const ReadError& e) {
       error_reply(res, 400, e.what());

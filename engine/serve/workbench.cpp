@@ -227,7 +227,6 @@ std::string Workbench::start_job(const nlohmann::json& request) {
   const auto src = model(request.value("source", std::string()));
   const auto tgt = model(request.value("target", std::string()));
   MorphOptions opt;
-  opt.exec = exec_;
   opt.keep_unwarped = true;
   try {
     opt.frames = request.value("frames", 30);
@@ -308,7 +307,7 @@ void Workbench::run(std::shared_ptr<Job> j, std::string source, std::string targ
     j->views = std::move(v);
   };
   try {
-    morph_files(source, target, opt, j->dir / "out", progress, computed);
+    morph_files(source, target, opt, exec_, j->dir / "out", progress, computed);
     j->update("done", "done", 1.0);
   } catch (const Cancelled&) {
     j->update("cancelled", "cancelled", 0.0, "cancelled");

@@ -9,7 +9,7 @@
 // The default relaxation target gives faces their 3D share of area: uniform (ring centroid) targets are a
 // Tutte embedding in the limit and crush limbs exponentially.
 // Invariant: the embedding is valid (all faces positive, degree 1) after every split and every move;
-// the result is checked at the end and an invalid one is never returned (mm::Error instead).
+// the result is checked at the end and an invalid one is never returned (mm::InternalError instead).
 #pragma once
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -42,7 +42,6 @@ struct SphereOptions {
   int32_t relax_iterations = 10;     // final sweeps at full resolution
   int32_t split_relax_rounds = 2;    // after each split: moves of the two split vertices
   RelaxTarget relax_target = RelaxTarget::Area;
-  Exec exec;
 };
 
 struct SphereReport {
@@ -70,8 +69,9 @@ struct SphereResult {
 };
 
 // mesh: validated (closed, 2-manifold, genus 0, every vertex referenced), PCA-normalized, outward CCW.
-// Throws mm::Error if the mesh cannot be simplified to a tetrahedron or a split cannot be placed.
-SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt = {});
+// Throws mm::Error if the mesh cannot be simplified to a tetrahedron or a split cannot be placed, and
+// mm::InternalError if an embedding turned invalid (a bug).
+SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt, const Exec& exec);
 
 // The guaranteed coarse embedding: the 4 vertices of a tetrahedron mesh F (4 faces) at a regular
 // tetrahedron's corners, oriented so that all faces are positive. S is indexed like F's vertex ids.

@@ -190,7 +190,7 @@ bool drag_control(std::vector<Vec3>& S, MeshRings& m, int32_t v, const Vec3& g, 
 // false only when the step folds over and the caller may still halve (`may_halve`).
 bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector<int32_t>& ctrl,
                const std::vector<Vec3>& goal, int64_t left, bool may_halve, const WarpOptions& opt,
-               const char* side, MeshRings& m, RbfField& field, std::vector<Vec3>& next, std::vector<Vec3>& c,
+               const Exec& exec, const char* side, MeshRings& m, RbfField& field, std::vector<Vec3>& next, std::vector<Vec3>& c,
                std::vector<Vec3>& d, std::vector<Vec3>& aim, std::vector<uint8_t>& held, MeshWarpReport& rep) {
   const size_t n = ctrl.size();
   const int64_t hold_limit = opt.max_held_fraction > 0.0
@@ -202,14 +202,14 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
     d[i] = aim[i] - c[i];
   }
   rbf_fit(c, d, field, opt.degree);
-  const double moved = rbf_displace(field, S, next, opt.exec);
+  const double moved = rbf_displace(field, S, next, exec);
   for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
   // Per step only the signs (positions stay on the sphere by construction); the whole validity, the
   // degree included, is checked once at the end of the warp.
-  bool ok = all_faces_positive(next, F, opt.exec);
+  bool ok = all_faces_positive(next, F, exec);
   int64_t count = 0;
   if (!ok && hold_limit > 0 && hold_folded(S, next, F, m.R, held, m.queue, hold_limit, count)) {
-    ok = all_faces_positive(next, F, opt.exec);
+    ok = all_faces_positive(next, F, exec);
     if (ok) {
       ++rep.repaired_steps;
       rep.held_vertices += count;
@@ -218,35 +218,36 @@ bool warp_step(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vecto
   if (ok) {
     S.swap(next);
     if (count > 0) {  // the held vertices go on vertex by vertex toward their proposal (next: scratch)
-      rbf_displace(field, S, next, opt.exec);
+      rbf_displace(field, S, next, exec);
       for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
       for (size_t v = 0; v < S.size(); ++v)
         if (!held[v]) next[v] = S[v];
-      rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, opt.exec);
+      rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, exec);
     }
   } else if (may_halve) {
     return false;
   } else {
     // Validity by construction: single-vertex moves whose stars stay positive.
-    if (count > 0) rbf_displace(field, S, next, opt.exec);  // undo the holding: the full proposal again
+    if (count > 0) rbf_displace(field, S, next, exec);  // undo the holding: the full proposal again
     for (size_t i = 0; i < n; ++i) next[ctrl[i]] = aim[i];
     ++rep.vertex_steps;
-    rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, opt.exec);
+    rep.refused_moves += apply_by_vertex(S, next, m, 3, 20, exec);
     std::vector<int32_t> stuck;
     for (size_t i = 0; i < n; ++i)
       if (S[ctrl[i]] != next[ctrl[i]]) stuck.push_back(ctrl[i]);
     if (!stuck.empty()) rep.relax_moves += relax_around(S, m, stuck, 6);
-    if (!all_faces_positive(S, F, opt.exec))  // cannot happen (every move kept its star positive)
-      throw Error(std::string("warp: the ") + side + " embedding has a non-positive face after a vertex-by-vertex step");
+    if (!all_faces_positive(S, F, exec))  // cannot happen (every move kept its star positive)
+      throw InternalError(std::string("warp: the ") + side + " embedding has a non-positive face after a vertex-by-vertex step");
   }
   ++rep.steps;
+  rep.linear_steps += field.linear;
   rep.step_max_displacement.push_back(moved);
   return true;
 }
 
 void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector<int32_t>& ctrl,
               const std::vector<Vec3>& goal, const std::vector<FeaturePair>& pairs, const WarpOptions& opt,
-              const char* side, MeshWarpReport& rep) {
+              const Exec& exec, const char* side, MeshWarpReport& rep) {
   const size_t n = ctrl.size();
   const int32_t nv = static_cast<int32_t>(S.size());
   MeshRings m;
@@ -268,7 +269,7 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
   int64_t left = opt.steps;  // steps left at the current step size
   try {
     while (left > 0) {
-      if (warp_step(S, F, ctrl, goal, left, rep.retries < opt.max_retries, opt, side, m, field, next, c, d, aim,
+      if (warp_step(S, F, ctrl, goal, left, rep.retries < opt.max_retries, opt, exec, side, m, field, next, c, d, aim,
                     held, rep)) {
         --left;
         continue;
@@ -276,7 +277,7 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
       ++rep.retries;
       left *= 2;
     }
-  } catch (const Error& e) {  // the field cannot be fitted; S holds the last accepted (valid) step
+  } catch (const SingularFit& e) {  // S holds the last accepted (valid) step
     if (opt.strict) throw;
     rep.unmet.push_back(std::string("warp: ") + side + " warp stopped: " + e.what());
     return;
@@ -305,9 +306,9 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
     // Rounds of 8 short steps (8, 7, .., 1 steps left) from where the controls are: gentle fields; every
     // 8th round, each unfinished control is dragged through its 4-ring.
     try {
-      warp_step(S, F, ctrl, goal, 8 - rep.finishing_rounds % 8, false, opt, side, m, field, next, c, d, aim, held,
+      warp_step(S, F, ctrl, goal, 8 - rep.finishing_rounds % 8, false, opt, exec, side, m, field, next, c, d, aim, held,
                 rep);
-    } catch (const Error& e) {  // the field cannot be fitted (controls dragged together); S is unchanged
+    } catch (const SingularFit& e) {  // controls dragged together; S is unchanged
       if (opt.strict) throw;
       rep.unmet.push_back(std::string("warp: ") + side + " finishing rounds stopped: " + e.what());
       break;
@@ -321,8 +322,8 @@ void warp_one(std::vector<Vec3>& S, const std::vector<Tri>& F, const std::vector
         }
     // Signs only (cannot fail: every move kept its star positive); the whole validity, the degree
     // included, is checked once at the end of the warp.
-    if (!all_faces_positive(S, F, opt.exec))
-      throw Error(std::string("warp: the ") + side + " embedding has a non-positive face after a finishing round");
+    if (!all_faces_positive(S, F, exec))
+      throw InternalError(std::string("warp: the ") + side + " embedding has a non-positive face after a finishing round");
   }
 }
 
@@ -331,55 +332,23 @@ void check_valid(const std::vector<Vec3>& S, const std::vector<Tri>& F, const Ex
   if (!v.ok()) throw InputError(std::string("warp: ") + what + " is not a valid spherical embedding: " + v.summary());
 }
 
-}  // namespace
-
-nlohmann::json MeshWarpReport::to_json() const {
-  return {{"steps", steps},
-          {"retries", retries},
-          {"repaired_steps", repaired_steps},
-          {"held_vertices", held_vertices},
-          {"vertex_steps", vertex_steps},
-          {"refused_moves", refused_moves},
-          {"relax_moves", relax_moves},
-          {"finishing_rounds", finishing_rounds},
-          {"max_control_residual", max_control_residual},
-          {"step_max_displacement", step_max_displacement}};
-}
-
-nlohmann::json WarpReport::to_json() const {
-  nlohmann::json rot = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rot.push_back({align.rotation(r, 0), align.rotation(r, 1), align.rotation(r, 2)});
-  return {{"pairs", pairs},
-          {"radius", radius},
-          {"degree", degree},
-          {"align", {{"applied", align.applied}, {"note", align.note}, {"angle", align.angle},
-                     {"moebius", {align.moebius[0], align.moebius[1], align.moebius[2]}}, {"zoom", align.zoom},
-                     {"rms_before", align.rms_before}, {"rms_after", align.rms_after}, {"rotation", rot}}},
-          {"source", source.to_json()},
-          {"target", target.to_json()},
-          {"max_residual", max_residual},
-          {"final_residual", final_residual},
-          {"seconds", seconds},
-          {"warnings", warnings}};
-}
-
-WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src, std::vector<Vec3>& S_tgt,
-                           const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
-                           const WarpOptions& opt) {
+WarpReport warp_in_arena(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src, std::vector<Vec3>& S_tgt,
+                         const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
+                         const WarpOptions& opt, const Exec& exec) {
   const Timer timer;
-  if (!(opt.radius > 0.0)) throw InputError("warp: radius must be > 0, got " + std::to_string(opt.radius));
+  if (!(opt.radius > 0.0)) throw OptionError("warp: radius must be > 0, got " + std::to_string(opt.radius));
   if (opt.steps < 1 || opt.steps > 1000)
-    throw InputError("warp: steps must be in 1..1000, got " + std::to_string(opt.steps));
+    throw OptionError("warp: steps must be in 1..1000, got " + std::to_string(opt.steps));
   if (!(opt.max_held_fraction >= 0.0 && opt.max_held_fraction <= 1.0))
-    throw InputError("warp: max_held_fraction must be in [0, 1], got " + std::to_string(opt.max_held_fraction));
+    throw OptionError("warp: max_held_fraction must be in [0, 1], got " + std::to_string(opt.max_held_fraction));
   if (opt.degree != 0 && opt.degree != 1)
-    throw InputError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
+    throw OptionError("warp: polynomial degree must be 0 or 1, got " + std::to_string(opt.degree));
   if (opt.finishing_rounds < 0 || opt.finishing_rounds > 1000)
-    throw InputError("warp: finishing_rounds must be in 0..1000, got " + std::to_string(opt.finishing_rounds));
+    throw OptionError("warp: finishing_rounds must be in 0..1000, got " + std::to_string(opt.finishing_rounds));
   if (!(opt.max_moebius >= 0.0 && opt.max_moebius <= 0.95))
-    throw InputError("warp: max_moebius must be in [0, 0.95], got " + std::to_string(opt.max_moebius));
+    throw OptionError("warp: max_moebius must be in [0, 0.95], got " + std::to_string(opt.max_moebius));
   if (opt.max_retries < 0 || opt.max_retries > 20)
-    throw InputError("warp: max_retries must be in 0..20, got " + std::to_string(opt.max_retries));
+    throw OptionError("warp: max_retries must be in 0..20, got " + std::to_string(opt.max_retries));
   const size_t n = pairs.size();
   for (size_t i = 0; i < n; ++i) {
     const FeaturePair& p = pairs[i];
@@ -394,15 +363,15 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
       if (pairs[j].source == p.source || pairs[j].target == p.target)
         throw InputError(at + "shares a vertex with pair " + std::to_string(j) + " (\"" + pairs[j].name + "\")");
   }
-  check_valid(S_src, F_src, opt.exec, "the source sphere");
-  check_valid(S_tgt, F_tgt, opt.exec, "the target sphere");
+  check_valid(S_src, F_src, exec, "the source sphere");
+  check_valid(S_tgt, F_tgt, exec, "the target sphere");
 
   WarpReport rep;
   rep.pairs = static_cast<int32_t>(n);
   rep.radius = opt.radius;
   rep.degree = opt.degree;
   if (opt.align)
-    rep.align = align_embeddings(S_src, F_src, S_tgt, pairs, opt.max_moebius, opt.exec);
+    rep.align = align_embeddings(S_src, F_src, S_tgt, pairs, opt.max_moebius, exec);
   else
     rep.align.note = "alignment disabled";
 
@@ -437,8 +406,8 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
 
   if (n > 0)  // the two sides move toward the same fixed goals: independent, side by side
     mm::parallel_invoke(
-        opt.exec.serial, [&] { warp_one(S_src, F_src, cs, goal, pairs, opt, "source", rep.source); },
-        [&] { warp_one(S_tgt, F_tgt, ct, goal, pairs, opt, "target", rep.target); });
+        exec, [&] { warp_one(S_src, F_src, cs, goal, pairs, opt, exec, "source", rep.source); },
+        [&] { warp_one(S_tgt, F_tgt, ct, goal, pairs, opt, exec, "target", rep.target); });
   for (size_t i = 0; i < n; ++i) {
     const double r = (S_src[cs[i]] - S_tgt[ct[i]]).norm();
     rep.max_residual = std::max(rep.max_residual, r);
@@ -451,13 +420,52 @@ WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_s
   for (const MeshWarpReport* m : {&rep.source, &rep.target})
     rep.warnings.insert(rep.warnings.end(), m->unmet.begin(), m->unmet.end());
   for (const auto& [S, F, what] : {std::tuple{&S_src, &F_src, "source"}, std::tuple{&S_tgt, &F_tgt, "target"}}) {
-    const SphereValidity v = validate_sphere_embedding(*S, *F, opt.exec);
+    const SphereValidity v = validate_sphere_embedding(*S, *F, exec);
     if (!v.ok())
-      throw Error(std::string("warp: the ") + what + " embedding is invalid after the final snap of the pairs: " +
+      throw InternalError(std::string("warp: the ") + what + " embedding is invalid after the final snap of the pairs: " +
                   v.summary());
   }
   rep.seconds = timer.seconds();
   return rep;
+}
+
+}  // namespace
+
+nlohmann::json MeshWarpReport::to_json() const {
+  return {{"steps", steps},
+          {"linear_steps", linear_steps},
+          {"retries", retries},
+          {"repaired_steps", repaired_steps},
+          {"held_vertices", held_vertices},
+          {"vertex_steps", vertex_steps},
+          {"refused_moves", refused_moves},
+          {"relax_moves", relax_moves},
+          {"finishing_rounds", finishing_rounds},
+          {"max_control_residual", max_control_residual},
+          {"step_max_displacement", step_max_displacement}};
+}
+
+nlohmann::json WarpReport::to_json() const {
+  nlohmann::json rot = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rot.push_back({align.rotation(r, 0), align.rotation(r, 1), align.rotation(r, 2)});
+  return {{"pairs", pairs},
+          {"radius", radius},
+          {"degree", degree},
+          {"align", {{"applied", align.applied}, {"note", align.note}, {"angle", align.angle},
+                     {"moebius", {align.moebius[0], align.moebius[1], align.moebius[2]}}, {"zoom", align.zoom},
+                     {"rms_before", align.rms_before}, {"rms_after", align.rms_after}, {"rotation", rot}}},
+          {"source", source.to_json()},
+          {"target", target.to_json()},
+          {"max_residual", max_residual},
+          {"final_residual", final_residual},
+          {"seconds", seconds},
+          {"warnings", warnings}};
+}
+
+WarpReport warp_embeddings(std::vector<Vec3>& S_src, const std::vector<Tri>& F_src, std::vector<Vec3>& S_tgt,
+                           const std::vector<Tri>& F_tgt, const std::vector<FeaturePair>& pairs,
+                           const WarpOptions& opt, const Exec& exec) {
+  return with_threads(exec, [&] { return warp_in_arena(S_src, F_src, S_tgt, F_tgt, pairs, opt, exec); });
 }
 
 }  // namespace mm
