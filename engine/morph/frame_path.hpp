@@ -19,7 +19,7 @@ namespace mm {
 // coordinates.
 enum class Interpolation { Rigid, Pose, Linear };
 
-Interpolation parse_interpolation(const std::string& s);  // throws mm::InputError
+Interpolation parse_interpolation(const std::string& s);  // throws mm::OptionError (engine/morph/options.cpp)
 const char* to_string(Interpolation i);
 
 class FramePath {

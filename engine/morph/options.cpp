@@ -1,5 +1,5 @@
-// The morph's named options (engine/morph/morph.hpp): topology, interpolation and frame precision from and
-// to their command-line and manifest names.
+// The morph's named options (engine/morph/morph.hpp, frame_path.hpp): topology, interpolation and frame
+// precision from and to their command-line and manifest names.
 #include "engine/core/error.hpp"
 #include "engine/morph/morph.hpp"
 
