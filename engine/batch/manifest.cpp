@@ -54,6 +54,8 @@ std::vector<BatchPair> parse_manifest(std::string_view text, const std::string& 
       throw InputError(where + ": name '" + p.name + "' is not a plain folder name");
     if (auto [it, fresh] = seen.emplace(p.name, i); !fresh)
       throw InputError(where + ": duplicate name '" + p.name + "' (also pair " + std::to_string(it->second) + ")");
+    for (const char* key : {"source", "target"})
+      if (str(key, true).empty()) throw InputError(where + ": \"" + key + "\" is empty");
     p.source = resolve(str("source", true), base);
     p.target = resolve(str("target", true), base);
     p.features = resolve(str("features", false), base);
