@@ -28,7 +28,7 @@ struct Case {
 
 // Icosahedron subdivided `levels` times, on the unit sphere, then radii 1 + smooth waves + 1% noise.
 const Case& noisy_icosphere(int levels) {
-  static Case cases[8];
+  static Case cases[9];  // levels 0-8
   Case& c = cases[levels];
   if (!c.mesh.V.empty()) return c;
   TriMesh m = make_icosahedron();
