@@ -1,8 +1,10 @@
 // The whole morph (paper Fig. 1, sections 3.1-3.6, output folder included) on the three shared pairs and
 // their reverses, serial reference path vs parallel: wall time, with the report's per-stage seconds and
-// accuracy as counters. Skips without the shared models.
+// accuracy as counters. Skips without the shared models; --quick (MM_BENCH_QUICK=1, as CI runs it) runs
+// spot -> cow only, as the six pairs take about three minutes.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -17,6 +19,8 @@ namespace {
 namespace fs = std::filesystem;
 
 void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bool serial) {
+  const char* quick = std::getenv("MM_BENCH_QUICK");
+  if (quick && std::string(quick) == "1" && (pair != "spot-cow" || reverse)) return state.SkipWithError("skipped in --quick");
   std::string source, target;
   const std::string features = mm::bench::pair_features(pair, reverse, source, target);
   if (features.empty()) {

@@ -1,8 +1,10 @@
-// A uniform hash grid of triangle bounding boxes for a mesh that changes: faces are inserted into every
-// cell their box overlaps and never removed; a query returns the faces listed in the cells a box
-// overlaps, old entries included, and the caller checks them against the mesh as it is now. Used by the
-// two-ended simplification (engine/metamesh/simplify_two_ended.cpp) to find the faces a new face could
-// intersect.
+// A uniform hash grid of triangle bounding boxes for a mesh that changes, used by the two-ended
+// simplification (engine/metamesh/simplify_two_ended.cpp) to find the faces a new face could intersect.
+// A face is listed in every cell its box overlaps, with its box as it was then. build() lists a whole
+// face set, each cell's entries side by side (one cache miss per cell, not per entry); insert() adds
+// one face to its cells' short chains. Entries are never removed: a query returns the entries, old ones
+// included, of the cells a box overlaps whose box meets the query box, and the caller checks them
+// against the mesh as it is now (a face that changed was inserted again with its new box).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -15,33 +17,91 @@ namespace mm {
 
 class FaceGrid {
  public:
-  explicit FaceGrid(double cell) : inv_(1.0 / cell) { resize(1 << 16); }
+  FaceGrid() : cells_(kMinCells) {}
 
-  void clear() {
-    std::fill(keys_.begin(), keys_.end(), kEmpty);
-    entries_.clear();
+  // Empties the grid and sets its cell size.
+  void clear(double cell) {
+    inv_ = 1.0 / cell;
+    std::fill(cells_.begin(), cells_.end(), Cell{});
+    fixed_.clear(), chain_.clear();
     used_ = 0;
   }
 
+  // Empties the grid, then lists faces 0..n-1 but those with skip[f], box_of(f, lo, hi) giving each box.
+  template <class BoxOf>
+  void build(double cell, int32_t n, const std::vector<uint8_t>& skip, BoxOf&& box_of) {
+    clear(cell);
+    Vec3 lo, hi;
+    for (int32_t f = 0; f < n; ++f)  // count, then place
+      if (!skip[f]) box_of(f, lo, hi), each_cell(lo, hi, [&](uint64_t key) { ++cells_[slot(key)].end; });
+    uint32_t sum = 0;
+    for (Cell& c : cells_) c.begin = sum, sum += c.end, c.end = c.begin;
+    fixed_.resize(sum);
+    for (int32_t f = 0; f < n; ++f)
+      if (!skip[f]) {
+        box_of(f, lo, hi);
+        const Box box = Box::around(lo, hi);
+        each_cell(lo, hi, [&](uint64_t key) { fixed_[cells_[slot(key)].end++] = {box, f}; });
+      }
+  }
+
   void insert(int32_t face, const Vec3& lo, const Vec3& hi) {
+    const Box box = Box::around(lo, hi);
     each_cell(lo, hi, [&](uint64_t key) {
-      int32_t& head = slot(key);
-      entries_.push_back({face, head});
-      head = static_cast<int32_t>(entries_.size()) - 1;
+      Cell& c = cells_[slot(key)];
+      chain_.push_back({{box, face}, c.chain});
+      c.chain = static_cast<int32_t>(chain_.size()) - 1;
     });
   }
 
-  // f(face) for every entry of every cell that [lo, hi] overlaps (a face may come more than once).
+  double cell() const { return 1.0 / inv_; }
+  size_t inserted() const { return chain_.size(); }
+  size_t built() const { return fixed_.size(); }
+
+  // f(face) for every entry of every cell that [lo, hi] overlaps whose box meets [lo, hi] (a face may
+  // come more than once).
   template <class F>
   void query(const Vec3& lo, const Vec3& hi, F&& f) const {
+    const Box q = Box::around(lo, hi);
     each_cell(lo, hi, [&](uint64_t key) {
-      for (int32_t e = find(key); e >= 0; e = entries_[e].next) f(entries_[e].face);
+      const Cell* c = find(key);
+      if (!c) return;
+      for (uint32_t i = c->begin; i < c->end; ++i)
+        if (fixed_[i].box.meets(q)) f(fixed_[i].face);
+      for (int32_t i = c->chain; i >= 0; i = chain_[i].next)
+        if (chain_[i].entry.box.meets(q)) f(chain_[i].entry.face);
     });
   }
 
  private:
+  struct Box {  // in floats, rounded outwards
+    float lo[3], hi[3];
+    static Box around(const Vec3& lo, const Vec3& hi) {
+      Box b;
+      for (int k = 0; k < 3; ++k) {
+        b.lo[k] = static_cast<float>(lo[k]), b.hi[k] = static_cast<float>(hi[k]);
+        if (b.lo[k] > lo[k]) b.lo[k] = std::nextafter(b.lo[k], -INFINITY);
+        if (b.hi[k] < hi[k]) b.hi[k] = std::nextafter(b.hi[k], INFINITY);
+      }
+      return b;
+    }
+    bool meets(const Box& o) const {
+      return lo[0] <= o.hi[0] && o.lo[0] <= hi[0] && lo[1] <= o.hi[1] && o.lo[1] <= hi[1] && lo[2] <= o.hi[2] &&
+             o.lo[2] <= hi[2];
+    }
+  };
   struct Entry {
-    int32_t face, next;
+    Box box;
+    int32_t face;
+  };
+  struct Link {
+    Entry entry;
+    int32_t next;
+  };
+  struct Cell {  // open addressing, linear probing; key ~0 is empty
+    uint64_t key = kEmpty;
+    uint32_t begin = 0, end = 0;  // the built entries, fixed_[begin, end)
+    int32_t chain = -1;           // the inserted ones, newest first
   };
 
   template <class F>
@@ -60,39 +120,38 @@ class FaceGrid {
   }
   static size_t hash(uint64_t key) { return static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> 20); }
 
-  // Open addressing, linear probing; keys_ of ~0 are empty.
-  int32_t& slot(uint64_t key) {
-    if (2 * (used_ + 1) > keys_.size()) resize(2 * keys_.size());
-    size_t i = hash(key) & (keys_.size() - 1);
-    while (keys_[i] != key && keys_[i] != kEmpty) i = (i + 1) & (keys_.size() - 1);
-    if (keys_[i] == kEmpty) keys_[i] = key, heads_[i] = -1, ++used_;
-    return heads_[i];
+  size_t slot(uint64_t key) {
+    if (2 * (used_ + 1) > cells_.size()) grow();
+    size_t i = hash(key) & (cells_.size() - 1);
+    while (cells_[i].key != key && cells_[i].key != kEmpty) i = (i + 1) & (cells_.size() - 1);
+    if (cells_[i].key == kEmpty) cells_[i].key = key, ++used_;
+    return i;
   }
-  int32_t find(uint64_t key) const {
-    size_t i = hash(key) & (keys_.size() - 1);
-    while (keys_[i] != key) {
-      if (keys_[i] == kEmpty) return -1;
-      i = (i + 1) & (keys_.size() - 1);
+  const Cell* find(uint64_t key) const {
+    size_t i = hash(key) & (cells_.size() - 1);
+    while (cells_[i].key != key) {
+      if (cells_[i].key == kEmpty) return nullptr;
+      i = (i + 1) & (cells_.size() - 1);
     }
-    return heads_[i];
+    return &cells_[i];
   }
-  void resize(size_t n) {
-    std::vector<uint64_t> keys(n, kEmpty);
-    std::vector<int32_t> heads(n, -1);
-    for (size_t i = 0; i < keys_.size(); ++i)
-      if (keys_[i] != kEmpty) {
-        size_t j = hash(keys_[i]) & (n - 1);
-        while (keys[j] != kEmpty) j = (j + 1) & (n - 1);
-        keys[j] = keys_[i], heads[j] = heads_[i];
+  void grow() {
+    std::vector<Cell> cells(2 * cells_.size());
+    for (const Cell& c : cells_)
+      if (c.key != kEmpty) {
+        size_t j = hash(c.key) & (cells.size() - 1);
+        while (cells[j].key != kEmpty) j = (j + 1) & (cells.size() - 1);
+        cells[j] = c;
       }
-    keys_.swap(keys), heads_.swap(heads);
+    cells_.swap(cells);
   }
 
   static constexpr uint64_t kEmpty = ~uint64_t{0};
-  double inv_;
-  std::vector<uint64_t> keys_;
-  std::vector<int32_t> heads_;
-  std::vector<Entry> entries_;
+  static constexpr size_t kMinCells = size_t{1} << 12;
+  double inv_ = 1.0;
+  std::vector<Cell> cells_;
+  std::vector<Entry> fixed_;
+  std::vector<Link> chain_;
   size_t used_ = 0;
 };
 

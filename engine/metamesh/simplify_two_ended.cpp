@@ -143,24 +143,45 @@ class TwoEnded {
     mm::for_range(exec, int32_t{0}, static_cast<int32_t>(twin_.size()), 8192, [&](int32_t lo, int32_t hi) {
       for (int32_t h = lo; h < hi; ++h) cost_[h] = cost_of(h);
     });
-    for (int e = 0; e < 2; ++e) area_[e] = area[e];
     rebuild_grids(static_cast<int64_t>(F_.size()));
   }
 
-  // Grids of the live faces with cells of about the mean edge length (from the area and the face
-  // count), made again whenever the mesh has lost a third of its faces since, so that neither the cells
-  // outgrow the faces nor old entries pile up.
+  // Grids of the live faces with cells of the live faces' mean box extent (their longest box side),
+  // built again whenever the mesh has lost a third of its faces since, or the faces inserted since
+  // outnumber half the entries built, so that neither the cells outgrow the faces nor old entries pile
+  // up. (Cells of the mean edge length, from the area, were 1.5 x slower on cow -> horse: the overlay's
+  // slivers are long, and each covered dozens of cells.)
   void rebuild_grids(int64_t faces) {
     grid_faces_ = faces;
-    grid_.clear(), pass_grid_.clear();
     for (int e = 0; e < 2; ++e) {
-      const double cell = std::sqrt(2 * area_[e] / static_cast<double>(faces));
-      grid_.emplace_back(cell);
-      pass_grid_.emplace_back(cell);
+      const double cell = mean_extent(e);
+      pass_grid_[e].clear(cell);
       if (!opt_.check_intersections[e]) continue;
-      for (int32_t f = 0; f < static_cast<int32_t>(F_.size()); ++f)
-        if (!fdead_[f]) insert(e, f, grid_[e]);
+      const std::vector<Vec3>& P = P_[e];
+      grid_[e].build(cell, static_cast<int32_t>(F_.size()), fdead_, [&](int32_t f, Vec3& lo, Vec3& hi) {
+        const Tri& t = F_[f];
+        lo = P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]), hi = P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]);
+      });
     }
+  }
+
+  bool grids_stale(int64_t faces) const {
+    if (3 * faces < 2 * grid_faces_) return true;
+    for (int e = 0; e < 2; ++e)
+      if (grid_[e].inserted() > 2 * grid_[e].built()) return true;
+    return false;
+  }
+
+  double mean_extent(int e) const {
+    double sum = 0;
+    int64_t live = 0;
+    for (int32_t f = 0; f < static_cast<int32_t>(F_.size()); ++f)
+      if (!fdead_[f]) {
+        const Tri& t = F_[f];
+        const Vec3 &a = P_[e][t[0]], &b = P_[e][t[1]], &c = P_[e][t[2]];
+        sum += (a.cwiseMax(b).cwiseMax(c) - a.cwiseMin(b).cwiseMin(c)).maxCoeff(), ++live;
+      }
+    return std::max(sum / static_cast<double>(std::max<int64_t>(live, 1)), 1e-12);
   }
 
   void run(TwoEndedReport& r) {
@@ -207,7 +228,7 @@ class TwoEnded {
         continue;
       }
       ++r.passes;
-      if (3 * (2 * static_cast<int64_t>(alive) - 4) < 2 * grid_faces_) rebuild_grids(2 * static_cast<int64_t>(alive) - 4);
+      if (grids_stale(2 * static_cast<int64_t>(alive) - 4)) rebuild_grids(2 * static_cast<int64_t>(alive) - 4);
       // The checks side by side (their stars are disjoint; against the mesh as the pass found it), then
       // in order: the new faces against those of the collapses applied before them in this pass, and the
       // collapse itself.
@@ -216,10 +237,10 @@ class TwoEnded {
       mm::for_range(exec_, size_t{0}, taken.size(), 16, [&](size_t lo, size_t hi) {
         for (size_t i = lo; i < hi; ++i) outcome[i] = check(taken[i], scratch_[i]);
       });
-      pass_grid_[0].clear(), pass_grid_[1].clear();
+      for (FaceGrid& g : pass_grid_) g.clear(g.cell());
       for (size_t i = 0; i < taken.size(); ++i) {
         if (outcome[i] != kAccepted) continue;
-        if (!intersection_free(taken[i], scratch_[i], pass_grid_.data())) {
+        if (!intersection_free(taken[i], scratch_[i], pass_grid_)) {
           outcome[i] = kIntersect;
           continue;
         }
@@ -584,7 +605,7 @@ class TwoEnded {
     const Outcome o = fan_check(h, s);
     if (o != kAccepted) return o;
     if (!error_ok(h, s)) return kError;
-    return intersection_free(h, s, grid_.data()) ? kAccepted : kIntersect;
+    return intersection_free(h, s, grid_) ? kAccepted : kIntersect;
   }
 
   void insert(int e, int32_t f, FaceGrid& grid) const {
@@ -701,9 +722,8 @@ class TwoEnded {
   uint32_t tick_ = 0;
   std::vector<uint64_t> heap_, queued_;  // min-heap of (cost bits << 32 | halfedge); each vertex's live key
   std::vector<Point> pts_;
-  std::vector<FaceGrid> grid_, pass_grid_;  // per end: the faces since the last rebuild; this pass's
+  FaceGrid grid_[2], pass_grid_[2];         // per end: the live faces; this pass's new ones
   int64_t grid_faces_ = 0;                  // faces at the last rebuild
-  double area_[2] = {0, 0};                 // of the overlay at each end (normalized)
   std::vector<Scratch> scratch_;            // per candidate of a pass
 };
 

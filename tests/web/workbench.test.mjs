@@ -17,7 +17,9 @@ mkdirSync(artifacts, { recursive: true });
 const tmp = tempDir('mm-workbench-');
 const spot = resolve('tests/data/models/spot.obj');
 const octopus = join(tmp, 'octopus.obj');
-execFileSync(cli, ['generate', 'octopus', '-o', octopus], { stdio: 'inherit' });
+// At its lowest resolution (27k vertices, a quarter of the default): the page does the same work, and the
+// morph it waits for takes a quarter of the time.
+execFileSync(cli, ['generate', 'octopus', '--resolution', '64', '-o', octopus], { stdio: 'inherit' });
 
 const server = await startServer(['--root', tmp]);
 const browser = await chromium.launch({
