@@ -28,6 +28,11 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
                  "end, as a fraction of that end's bounding-box diagonal")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  sub.add_option("--memory-limit", a.opt.memory_limit_gb,
+                 "metamesh: refuse, before the work, inputs whose morph would need more memory than this "
+                 "(GB, estimated from their sizes; 0: no limit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub.add_option("--interpolation", a.interpolation,
                  "rigid: as-rigid-as-possible in a common frame, pose interpolated; pose: eq. (7) in the common "
                  "frame, pose interpolated; linear: eq. (7) in input coordinates")

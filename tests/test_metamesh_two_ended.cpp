@@ -82,6 +82,16 @@ TEST(TwoEnded, PinnedVerticesSurviveWithTheirPositions) {
   }
 }
 
+TEST(TwoEnded, OverlayEstimateIsWithinAFactorOfTwoOfTheOverlay) {
+  const Pair p = make_pair_overlay(13);
+  const TwoEndedEstimate e = estimate_two_ended(p.a.mesh.num_vertices(), p.a.mesh.num_faces(), p.b.mesh.num_vertices(),
+                                                p.b.mesh.num_faces());
+  const double ratio = static_cast<double>(e.overlay_vertices) / static_cast<double>(p.o.S.size());
+  EXPECT_GT(ratio, 0.5);
+  EXPECT_LT(ratio, 2.0);
+  EXPECT_NEAR(e.bytes, 2200.0 * static_cast<double>(e.overlay_vertices), 1.0);
+}
+
 TEST(TwoEnded, SerialEqualsParallelBitwise) {
   Pair s = make_pair_overlay(11);
   Pair p = s;

@@ -135,6 +135,27 @@ TEST(Morph, FailedRunLeavesNothing) {
     EXPECT_EQ(e.path().filename().string().find(".never.tmp"), std::string::npos) << e.path();
 }
 
+TEST(Morph, MemoryLimitRefusesTheDefaultMorphMeshAfterReadingAndWritesNothing) {
+  Inputs in;
+  MorphOptions opt = small_options();
+  opt.memory_limit_gb = 1e-6;
+  std::vector<std::string> stages;
+  const fs::path out = in.dir / "never";
+  try {
+    morph_files(in.source, in.target, opt, Exec{}, out, [&](const std::string& s) { stages.push_back(s); });
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("--memory-limit"), std::string::npos) << what;
+    EXPECT_NE(what.find("--topology pseudo"), std::string::npos) << what;
+    EXPECT_NE(what.find(in.source), std::string::npos) << what;
+  }
+  EXPECT_EQ(stages, std::vector<std::string>{"read"});
+  EXPECT_FALSE(fs::exists(out));
+  opt.topology = Topology::Source;  // the limit is the default morph mesh's only
+  EXPECT_NO_THROW(morph_files(in.source, in.target, opt, Exec{}, in.dir / "source-topology"));
+}
+
 TEST(Morph, TwoBadInputsNameTheSourceOnBothPaths) {
   Inputs in;
   const fs::path bad_source = in.dir / "open_source.obj", bad_target = in.dir / "open_target.obj";

@@ -729,6 +729,15 @@ class TwoEnded {
 
 }  // namespace
 
+TwoEndedEstimate estimate_two_ended(int64_t source_vertices, int64_t source_faces, int64_t target_vertices,
+                                    int64_t target_faces) {
+  const double edges_s = 1.5 * static_cast<double>(source_faces), edges_t = 1.5 * static_cast<double>(target_faces);
+  TwoEndedEstimate e;
+  e.overlay_vertices = source_vertices + target_vertices + std::llround(3.5 * std::sqrt(edges_s * edges_t));
+  e.bytes = 2200.0 * static_cast<double>(e.overlay_vertices);
+  return e;
+}
+
 TwoEndedReport simplify_two_ended(Overlay& o, const TwoEndedOptions& opt, const Exec& exec) {
   const Timer t;
   TwoEndedReport r;

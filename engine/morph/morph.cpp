@@ -86,6 +86,24 @@ nlohmann::json side_json(const Side& s) {
           {"sphere", s.sphere.report.to_json()}};
 }
 
+// The default morph mesh holds the whole overlay of both inputs: refuse a pair it would not fit, before
+// the work (an input error: those inputs, these options).
+void check_memory(const Side& src, const Side& tgt, double limit_gb) {
+  const TwoEndedEstimate e = estimate_two_ended(src.in.mesh.num_vertices(), src.in.mesh.num_faces(),
+                                                tgt.in.mesh.num_vertices(), tgt.in.mesh.num_faces());
+  if (limit_gb <= 0 || e.bytes <= limit_gb * 1e9) return;
+  char msg[512];
+  std::snprintf(msg, sizeof msg,
+                "%s -> %s: the default morph mesh (--topology metamesh) would need about %.1f GB for these "
+                "inputs (%lld + %lld vertices, an overlay of about %.1fM vertices), over --memory-limit %g GB: "
+                "use --topology pseudo (about 1 GB for 1.5M-face inputs), simplify the inputs, or raise "
+                "--memory-limit",
+                src.path.c_str(), tgt.path.c_str(), e.bytes / 1e9, static_cast<long long>(src.in.mesh.num_vertices()),
+                static_cast<long long>(tgt.in.mesh.num_vertices()), static_cast<double>(e.overlay_vertices) / 1e6,
+                limit_gb);
+  throw InputError(msg);
+}
+
 // The two-ended simplification of the overlay (engine/metamesh/simplify_two_ended.hpp). Its exact
 // intersection check runs per collapse only at an end whose input intersects itself; a clean end is
 // checked afterwards, whole (engine/check/surface_defects.hpp), and if the morph mesh intersects itself
@@ -154,6 +172,7 @@ MorphComputation compute_in_arena(const std::string& source, const std::string& 
   auto both = [&](auto&& f) { mm::parallel_invoke(exec, [&] { f(src); }, [&] { f(tgt); }); };
   both(load);
   c.t_read = t.seconds();
+  if (opt.topology == Topology::Metamesh) check_memory(src, tgt, opt.memory_limit_gb);
 
   if (!opt.features.empty())
     c.pairs = read_features(opt.features, FeatureSide{"source", &src.in.mesh.V, &src.in.from_file},

@@ -44,6 +44,9 @@ struct MorphOptions {
   int32_t warp_relax_sweeps = 10;
   MetameshOptions metamesh;    // --topology pseudo
   TwoEndedOptions two_ended;   // --topology metamesh (the feature points are pinned)
+  // --topology metamesh refuses, before the sphere stage, inputs whose morph would need more memory than
+  // this by estimate_two_ended (engine/metamesh/simplify_two_ended.hpp), in GB (0: no limit).
+  double memory_limit_gb = 8.0;
   int64_t error_samples = 100000;  // area samples per side for the approximation errors (0: skip)
   GlbOptions glb;                  // DIR/morph.glb (engine/gltf/write_glb.hpp)
   bool keep_unwarped = false;      // keep each sphere as it was before the warp (MorphSide::unwarped)
