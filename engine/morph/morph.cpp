@@ -96,8 +96,8 @@ void check_memory(const Side& src, const Side& tgt, double limit_gb) {
   std::snprintf(msg, sizeof msg,
                 "%s -> %s: the default morph mesh (--topology metamesh) would need about %.1f GB for these "
                 "inputs (%lld + %lld vertices, an overlay of about %.1fM vertices), over --memory-limit %g GB: "
-                "use --topology pseudo (about 1 GB for 1.5M-face inputs), simplify the inputs, or raise "
-                "--memory-limit",
+                "simplify the inputs (metamorph simplify --vertices N), use --topology pseudo (less memory, "
+                "but its faces fold at the source end), or raise --memory-limit",
                 src.path.c_str(), tgt.path.c_str(), e.bytes / 1e9, static_cast<long long>(src.in.mesh.num_vertices()),
                 static_cast<long long>(tgt.in.mesh.num_vertices()), static_cast<double>(e.overlay_vertices) / 1e6,
                 limit_gb);
