@@ -90,10 +90,17 @@ mm_add_module(batch    DEPS mm_morph)
 mm_add_module(serve    DEPS mm_morph PkgConfig::HTTPLIB LibArchive::LibArchive)
 mm_add_module(render   DEPS mm_core embree)
 
-# The command line tool.
+# The command line tool: the commands (mm_cli) and their stage hook, which does nothing (cli/stage_hook.cpp).
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
-add_executable(metamorph ${cli_srcs})
-target_link_libraries(metamorph PRIVATE mm_batch mm_serve mm_gen mm_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+list(REMOVE_ITEM cli_srcs ${CMAKE_SOURCE_DIR}/cli/stage_hook.cpp)
+add_library(mm_cli OBJECT ${cli_srcs})
+target_link_libraries(mm_cli PUBLIC mm_batch mm_serve mm_gen mm_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(metamorph ${CMAKE_SOURCE_DIR}/cli/stage_hook.cpp)
+target_link_libraries(metamorph PRIVATE mm_cli)
+# For the tests only: the same commands with a stage hook that throws mm::InternalError at the stage named
+# by METAMORPH_FAULT_STAGE (tests/fault_stage_hook.cpp), so that a test can produce exit status 70.
+add_executable(metamorph_fault ${CMAKE_SOURCE_DIR}/tests/fault_stage_hook.cpp)
+target_link_libraries(metamorph_fault PRIVATE mm_cli)
 
 # Tests: tests/test_<module>_*.cpp is one executable linked with mm_<module>; *_cli* tests run the binary.
 enable_testing()
@@ -105,9 +112,10 @@ foreach(src IN LISTS test_srcs)
   add_executable(${exe} ${src})
   target_link_libraries(${exe} PRIVATE mm_${module} mm_gen mm_io mm_check GTest::gtest GTest::gtest_main)
   target_compile_definitions(${exe} PRIVATE MM_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
-                                            MM_CLI="$<TARGET_FILE:metamorph>")
+                                            MM_CLI="$<TARGET_FILE:metamorph>"
+                                            MM_CLI_FAULT="$<TARGET_FILE:metamorph_fault>")
   if(exe MATCHES "_cli")  # tests that run the metamorph binary
-    add_dependencies(${exe} metamorph)
+    add_dependencies(${exe} metamorph metamorph_fault)
   endif()
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()

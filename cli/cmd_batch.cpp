@@ -33,6 +33,13 @@ int run(BatchArgs& a) {
     throw OptionError("--shard '" + a.shard + "': expected K/N, e.g. 2/4");
   }
   a.opt.progress = !a.quiet;
+  a.opt.run_pair = [](const BatchPair& p, const MorphOptions& mo, const Exec& exec, const std::filesystem::path& dir,
+                      const ProgressFn& progress) {
+    return morph_pair(p, mo, exec, dir, [&](const std::string& stage) {
+      stage_hook(stage);
+      progress(stage);
+    });
+  };
   std::signal(SIGINT, on_sigint);
   const nlohmann::json s = run_batch(a.manifest, a.out, a.opt, a.exec);
   std::signal(SIGINT, SIG_DFL);
@@ -43,10 +50,7 @@ int run(BatchArgs& a) {
             << " MB); summary in " << a.out << "/batch.json\n";
   for (const nlohmann::json& p : s["pairs"])
     if (p["status"] == "failed") std::cout << "  failed: " << p["name"].get<std::string>() << ": " << p["error"].get<std::string>() << "\n";
-  if (t["interrupted"].get<int64_t>() > 0) return 130;
-  for (const nlohmann::json& p : s["pairs"])
-    if (p.value("exit_status", 0) == kExitInternal) return kExitInternal;  // a bug outranks a failure
-  return t["failed"].get<int64_t>() > 0 ? kExitFailure : 0;
+  return batch_exit_status(s);
 }
 
 Register reg(50, [](CLI::App& app, int* status) {

@@ -80,6 +80,7 @@ int run(MorphArgs& a) {
   a.opt.frame_precision = parse_precision(a.frame_precision);
   a.opt.glb.compression = parse_glb_compression(a.glb_compression);
   const nlohmann::json r = morph_files(a.source, a.target, a.opt, a.exec, a.out, [](const std::string& stage) {
+    stage_hook(stage);
     std::cerr << "metamorph: " << stage << "\n";
   });
   for (const auto& w : r["warp"]["warnings"]) std::cerr << "metamorph: warning: " << w.get<std::string>() << "\n";

@@ -3,6 +3,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "engine/core/exec.hpp"
@@ -29,5 +30,12 @@ int run_default();
 // --threads N and --serial, shared by the commands that run parallel kernels: they fill in exec, which
 // the command hands to the engine (the engine applies the thread count).
 void add_exec_options(CLI::App& sub, Exec& exec);
+
+// Called at the start of every stage of every morph the commands run (`morph`, and each pair of `batch`).
+// The metamorph binary links cli/stage_hook.cpp, where it does nothing. metamorph_fault, a build of the
+// same commands for the tests only, links tests/fault_stage_hook.cpp instead, which throws
+// mm::InternalError at a chosen stage: no input reaches exit status 70 (a broken invariant is a bug), so
+// that is how the tests produce it.
+void stage_hook(const std::string& stage);
 
 }  // namespace mm::cli

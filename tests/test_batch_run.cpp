@@ -98,6 +98,45 @@ TEST(Batch, IsolatesFailuresAndMatchesMorph) {
     EXPECT_EQ(slurp(d / "out" / "sphere-plate" / f), slurp(d / "single" / f)) << f;
 }
 
+TEST(Batch, InternalErrorOfAPairIsRecordedWithItsKindAndMakesTheBatchExit70) {
+  const fs::path d = test::temp_dir("internal");
+  const fs::path m = write_manifest(d);
+  BatchOptions o = quick();
+  o.jobs = 2;  // the failing pair runs beside another
+  // The pair plate-sphere hits a broken invariant at the start of its warp, inside morph_files.
+  o.run_pair = [](const BatchPair& p, const MorphOptions& mo, const Exec& exec, const fs::path& dir,
+                  const ProgressFn& progress) {
+    return morph_pair(p, mo, exec, dir, [&](const std::string& stage) {
+      progress(stage);
+      if (p.name == "plate-sphere" && stage == "warp") throw InternalError("warp: an invariant failed");
+    });
+  };
+  const nlohmann::json s = run_batch(m.string(), d / "out", o, Exec{});
+  EXPECT_EQ(s["pairs"][0]["status"], "ok");
+  EXPECT_EQ(s["pairs"][1]["kind"], "invalid input");
+  EXPECT_EQ(s["pairs"][1]["exit_status"], 2);
+  EXPECT_EQ(s["pairs"][2]["status"], "failed");
+  EXPECT_EQ(s["pairs"][2]["kind"], "internal error");
+  EXPECT_EQ(s["pairs"][2]["exit_status"], 70);
+  EXPECT_EQ(s["pairs"][2]["error"], "warp: an invariant failed");
+  EXPECT_FALSE(fs::exists(d / "out" / "plate-sphere"));
+  EXPECT_EQ(nlohmann::json::parse(slurp(d / "out" / "batch.json"))["pairs"][2]["kind"], "internal error");
+  EXPECT_EQ(batch_exit_status(s), 70);  // a bug outranks the invalid input (which alone exits 1)
+}
+
+TEST(Batch, ExitStatusIsInterruptedThenInternalErrorThenFailureThenSuccess) {
+  auto summary = [](int interrupted, std::vector<int> failed_statuses) {
+    nlohmann::json s = {{"pairs", {{{"name", "ok"}, {"status", "ok"}}}},
+                        {"totals", {{"interrupted", interrupted}, {"failed", failed_statuses.size()}}}};
+    for (int st : failed_statuses) s["pairs"].push_back({{"status", "failed"}, {"exit_status", st}});
+    return s;
+  };
+  EXPECT_EQ(batch_exit_status(summary(0, {})), 0);
+  EXPECT_EQ(batch_exit_status(summary(0, {2, 1})), 1);
+  EXPECT_EQ(batch_exit_status(summary(0, {2, 70, 1})), 70);
+  EXPECT_EQ(batch_exit_status(summary(1, {70})), 130);
+}
+
 TEST(Batch, ResumeSkipsCompletePairs) {
   const fs::path d = test::temp_dir("resume");
   const fs::path m = write_manifest(d);

@@ -1,5 +1,6 @@
-// The metamorph binary: every exit status of the README's table (70, an internal error, is unreachable by
-// input and is checked by tests/test_core_errors.cpp), bitwise equal outputs for --threads 1 and 2, and
+// The metamorph binary: every exit status of the README's table (70, an internal error, which no input
+// reaches, from metamorph_fault: the same commands with a stage hook that throws mm::InternalError at the
+// stage named by METAMORPH_FAULT_STAGE, tests/fault_stage_hook.cpp), bitwise equal outputs for --threads 1 and 2, and
 // faults: a morph killed with SIGKILL while writing leaves no output folder (and the next run clears what
 // it left), a killed batch completes on --resume, a full file system and a read-only output folder give a
 // clear error and leave nothing behind.
@@ -127,6 +128,44 @@ TEST_F(MorphCli, ExitStatus130WhenABatchIsInterrupted) {
   EXPECT_EQ(batch.wait(), 130) << batch.log();
   const nlohmann::json s = nlohmann::json::parse(slurp(dir / "b" / "batch.json"));
   EXPECT_GT(s["totals"]["interrupted"].get<int>(), 0);
+}
+
+TEST_F(MorphCli, ExitStatus70WithAClearMessageWhenAMorphHitsAnInternalErrorAndNothingIsLeft) {
+  const CliRun r = mm::test::run_shell("METAMORPH_FAULT_STAGE=warp " + std::string(MM_CLI_FAULT) + " morph " + kPair +
+                                       " -o " + (dir / "o").string());
+  EXPECT_EQ(r.status, 70) << r.out;
+  EXPECT_NE(r.out.find("metamorph: internal error (a bug, please report it): fault injected by metamorph_fault at "
+                       "the start of stage warp"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("metamorph: sphere"), std::string::npos) << r.out;  // it got as far as the warp
+  EXPECT_EQ(entries(dir), std::vector<std::string>{});                     // no output, no staging remains
+  // Without the variable, the same binary morphs (the hook is all that differs from metamorph).
+  const CliRun ok = run_cli("morph " + kPair + " -o " + (dir / "ok").string());
+  const CliRun fault_ok = mm::test::run_shell(std::string(MM_CLI_FAULT) + " morph " + kPair + " -o " + (dir / "f").string());
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_EQ(fault_ok.status, 0) << fault_ok.out;
+  EXPECT_EQ(slurp(dir / "f" / "meta_source.obj"), slurp(dir / "ok" / "meta_source.obj"));
+}
+
+TEST_F(MorphCli, BatchExits70WhenAPairFailsOnAnInternalErrorAndRecordsEachPairsKind) {
+  mm::test::write_open_mesh(dir / "open.obj");
+  const fs::path manifest = dir / "manifest.json";
+  mm::test::write_text(manifest, R"({"pairs": [
+    {"name": "bug", "source": "gen:icosphere:2", "target": "gen:u-capsule:8", "frames": 2},
+    {"name": "open", "source": "gen:icosphere:2", "target": "open.obj", "frames": 2}]})");
+  // The open target fails while reading, before the fault's stage; the other pair reaches it.
+  const CliRun r = mm::test::run_shell("METAMORPH_FAULT_STAGE=sphere " + std::string(MM_CLI_FAULT) + " batch " +
+                                       manifest.string() + " -o " + (dir / "b").string() + " --quiet");
+  EXPECT_EQ(r.status, 70) << r.out;  // a bug outranks a failure (which alone exits 1)
+  EXPECT_NE(r.out.find("failed: bug: fault injected by metamorph_fault"), std::string::npos) << r.out;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir / "b" / "batch.json"));
+  EXPECT_EQ(s["totals"]["failed"], 2);
+  EXPECT_EQ(s["pairs"][0]["kind"], "internal error");
+  EXPECT_EQ(s["pairs"][0]["exit_status"], 70);
+  EXPECT_EQ(s["pairs"][1]["kind"], "invalid input");
+  EXPECT_EQ(s["pairs"][1]["exit_status"], 2);
+  EXPECT_EQ(entries(dir / "b"), std::vector<std::string>{"batch.json"});
 }
 
 // --threads applies inside the engine: one and two threads write the same bytes.

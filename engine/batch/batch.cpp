@@ -124,6 +124,11 @@ nlohmann::json resumed_summary(const fs::path& dir, const BatchPair& p) {
 
 bool output_complete(const fs::path& dir, const BatchPair& p) { return !resumed_summary(dir, p).is_null(); }
 
+nlohmann::json morph_pair(const BatchPair& p, const MorphOptions& opt, const Exec& exec, const fs::path& dir,
+                          const ProgressFn& progress) {
+  return morph_files(p.source, p.target, opt, exec, dir, progress);
+}
+
 nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, const BatchOptions& opt,
                          const Exec& exec) {
   Timer clock;
@@ -183,7 +188,7 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
         mo.interpolation = p.interpolation;
         try {
           arena.execute([&] {
-            const nlohmann::json r = morph_files(p.source, p.target, mo, exec, dir, [&](const std::string& stage) {
+            const nlohmann::json r = opt.run_pair(p, mo, exec, dir, [&](const std::string& stage) {
               if (batch_stop_flag()) throw Cancelled();
               show(w, p.name + ": " + stage);
             });
@@ -230,6 +235,13 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
       {"totals", totals_json(pairs.size(), ok, failed, interrupted, seconds, double(faces), peak_memory_mb())}};
   write_file((out_dir / "batch.json").string(), summary.dump(2) + "\n");
   return summary;
+}
+
+int batch_exit_status(const nlohmann::json& summary) {
+  if (summary.at("totals").at("interrupted").get<int64_t>() > 0) return 130;
+  for (const nlohmann::json& p : summary.at("pairs"))
+    if (p.value("exit_status", 0) == kExitInternal) return kExitInternal;
+  return summary.at("totals").at("failed").get<int64_t>() > 0 ? kExitFailure : 0;
 }
 
 nlohmann::json merge_batches(const std::vector<std::string>& paths) {
