@@ -42,8 +42,12 @@ struct Violation : std::logic_error {
   using std::logic_error::logic_error;
 };
 
-inline void require(bool ok, const std::string& what) {
-  if (!ok) throw Violation(what);
+// The messages are built only when a check fails: most checks run once per vertex, face or pair.
+inline void require(bool ok, std::string_view what) {
+  if (!ok) throw Violation(std::string(what));
+}
+inline void require(bool ok, const std::string& name, std::string_view what) {
+  if (!ok) throw Violation(name + ": " + std::string(what));
 }
 
 // The expected refusal: an exception of kind E whose message starts with "NAME:".
@@ -98,9 +102,9 @@ void within_memory_bound(size_t size, F&& f) {
   h.peak = base;
   f();
   const int64_t extra = h.peak.load() - base;
-  require(extra <= static_cast<int64_t>(kBytesPerInputByte * size + kBytesBase),
-          "allocated " + std::to_string(extra) + " bytes at once for an input of " + std::to_string(size) +
-              " bytes");
+  if (extra > static_cast<int64_t>(kBytesPerInputByte * size + kBytesBase))
+    throw Violation("allocated " + std::to_string(extra) + " bytes at once for an input of " + std::to_string(size) +
+                    " bytes");
 #else
   (void)size;
   f();
@@ -109,8 +113,9 @@ void within_memory_bound(size_t size, F&& f) {
 
 inline void indices_in_range(const TriMesh& m, const std::string& name) {
   for (const Tri& t : m.F)
-    for (int32_t i : t) require(i >= 0 && i < m.num_vertices(), name + ": index " + std::to_string(i) + " of " +
-                                                                     std::to_string(m.num_vertices()) + " vertices");
+    for (int32_t i : t)
+      if (i < 0 || i >= m.num_vertices())
+        throw Violation(name + ": index " + std::to_string(i) + " of " + std::to_string(m.num_vertices()) + " vertices");
 }
 
 // OBJ, OFF, PLY, STL: a ReadError naming the file, or a mesh whose indices are all in range.
@@ -130,22 +135,22 @@ inline void stl(std::string_view d) { mesh(d, "stl"); }
 // finite coordinates, every vertex used, positive volume.
 inline void closed_genus0(const TriMesh& m, const std::string& name) {
   const int32_t nv = m.num_vertices();
-  for (const Vec3& p : m.V) require(p.allFinite(), name + ": accepted a non-finite vertex");
+  for (const Vec3& p : m.V) require(p.allFinite(), name, "accepted a non-finite vertex");
   Halfedges he;
   try {
     he = build_halfedges(m.F, nv);
   } catch (const Error& e) {
     throw Violation(name + ": accepted a non-manifold mesh: " + e.what());
   }
-  for (int32_t t : he.twin) require(t >= 0, name + ": accepted an open mesh");
-  for (int32_t h : he.out) require(h >= 0, name + ": accepted an unreferenced vertex");
-  require(build_vertex_rings(he, nv).nbr.size() == he.twin.size(), name + ": accepted a pinched vertex");
+  for (int32_t t : he.twin) require(t >= 0, name, "accepted an open mesh");
+  for (int32_t h : he.out) require(h >= 0, name, "accepted an unreferenced vertex");
+  require(build_vertex_rings(he, nv).nbr.size() == he.twin.size(), name, "accepted a pinched vertex");
   const int64_t chi = int64_t(nv) - int64_t(he.twin.size()) / 2 + int64_t(m.F.size());
   require(chi == 2, name + ": accepted Euler characteristic " + std::to_string(chi));
   int32_t components = 0;
   face_components(m.F, nv, &components);
   require(components == 1, name + ": accepted " + std::to_string(components) + " components");
-  require(signed_volume(m) > 0.0, name + ": accepted a mesh that is not outward");
+  require(signed_volume(m) > 0.0, name, "accepted a mesh that is not outward");
 }
 
 // The validation step on what the readers return: the first byte picks the format, the rest is the file.
@@ -176,12 +181,12 @@ inline void validate(std::string_view data) {
       const MorphInput in = prepare_input(std::move(raw), name);
       accepted = true;
       closed_genus0(in.mesh, name);
-      require(static_cast<int32_t>(in.from_file.size()) == file_vertices, name + ": from_file size");
-      require(in.to_file.size() == in.mesh.V.size(), name + ": to_file size");
+      require(static_cast<int32_t>(in.from_file.size()) == file_vertices, name, "from_file size");
+      require(in.to_file.size() == in.mesh.V.size(), name, "to_file size");
       for (size_t i = 0; i < in.to_file.size(); ++i)
-        require(in.from_file[in.to_file[i]] == static_cast<int32_t>(i), name + ": index maps disagree");
+        require(in.from_file[in.to_file[i]] == static_cast<int32_t>(i), name, "index maps disagree");
     });
-    require(accepted == stats.valid_morph_input, name + ": prepare_input and analyze_mesh disagree");
+    require(accepted == stats.valid_morph_input, name, "prepare_input and analyze_mesh disagree");
   });
 }
 
