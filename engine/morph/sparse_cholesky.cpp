@@ -135,7 +135,15 @@ template <int32_t Wc>
   }
 }
 
-[[gnu::target_clones("avx2", "default")]] void solve_any(const cholmod_factor& L, double* Y, int32_t W) {
+// The clones are picked by an ifunc resolver, which runs while the program is being relocated, before the
+// ThreadSanitizer runtime exists; GCC instruments the resolver all the same, so a TSan build would crash at
+// start (every program linking mm_morph): it has the baseline only.
+#if defined(__SANITIZE_THREAD__)
+#define MM_SOLVE_CLONES
+#else
+#define MM_SOLVE_CLONES [[gnu::target_clones("avx2", "default")]]
+#endif
+MM_SOLVE_CLONES void solve_any(const cholmod_factor& L, double* Y, int32_t W) {
   switch (W) {
     case 3: return solve_supernodes<3>(L, Y, W);
     case 6: return solve_supernodes<6>(L, Y, W);
