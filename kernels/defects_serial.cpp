@@ -1,12 +1,12 @@
 // Surface-defect measures (kernels/defects.hpp): the set-up and per-range steps that both paths share
 // (kernels/defects_steps.hpp), and the serial references.
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "engine/core/parallel.hpp"
+#include "engine/core/parallel_sort.hpp"
 #include "kernels/defects_steps.hpp"
 #include "kernels/tri_tri.hpp"
 
@@ -80,7 +80,7 @@ void finish_pairs(const std::vector<int32_t>& collinear, std::vector<FacePair>& 
   if (serial)
     std::sort(pairs.begin(), pairs.end());
   else
-    tbb::parallel_sort(pairs.begin(), pairs.end());
+    mm::parallel_sort(pairs);
 }
 
 }  // namespace defects

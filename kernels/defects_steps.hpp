@@ -29,7 +29,7 @@ struct IntersectSetup {
 IntersectSetup intersect_setup(const std::vector<Vec3>& V, const std::vector<Tri>& F, const Exec& exec);
 
 // Appends the pairs (f, f) of the collinear faces to `pairs` and sorts it (std::sort when serial, else
-// tbb::parallel_sort: the pairs are distinct, so the order is the same).
+// mm::parallel_sort: the pairs are distinct, so the order is the same).
 void finish_pairs(const std::vector<int32_t>& collinear, std::vector<FacePair>& pairs, bool serial);
 
 }  // namespace mm::defects

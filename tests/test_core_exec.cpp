@@ -1,5 +1,6 @@
 // The execution policy (engine/core/exec.hpp, engine/core/parallel.hpp): the thread count is applied
-// inside the library, seen from within the loop bodies; the serial path starts no parallel region.
+// inside the library, seen from within the loop bodies; the serial path starts no parallel region; and
+// mm::parallel_sort (engine/core/parallel_sort.hpp) sorts as std::sort does.
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
@@ -10,6 +11,7 @@
 #include <thread>
 
 #include "engine/core/parallel.hpp"
+#include "engine/core/parallel_sort.hpp"
 
 using namespace mm;
 
@@ -100,4 +102,30 @@ TEST(Exec, ChunkedReductionGivesTheSameBitsOnBothPaths) {
   };
   const double serial = run(Exec{true, 0});
   for (int threads : {1, 2, 4}) EXPECT_EQ(run(Exec{false, threads}), serial) << threads;
+}
+
+TEST(Exec, ParallelSortGivesStdSortsOrderForEveryLengthAndThreadCount) {
+  // Lengths around the chunk size (one chunk, a partial last chunk, an odd number of runs to merge), values
+  // with repeats (the order of equal pairs cannot show) from a fixed pseudo-random sequence.
+  const size_t grain = 64;
+  uint64_t state = 12345;
+  for (size_t n : {size_t(0), size_t(1), grain, grain + 1, 3 * grain + 7, 16 * grain, 37 * grain + 5}) {
+    std::vector<std::pair<int32_t, int32_t>> v(n);
+    for (auto& p : v) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      p = {static_cast<int32_t>(state >> 60), static_cast<int32_t>((state >> 33) % 1000)};
+    }
+    std::vector<std::pair<int32_t, int32_t>> want = v;
+    std::sort(want.begin(), want.end());
+    for (int threads : {1, 2, 4}) {
+      std::vector<std::pair<int32_t, int32_t>> got = v;
+      with_threads(Exec{false, threads}, [&] { mm::parallel_sort(got, grain); });
+      EXPECT_EQ(got, want) << n << " elements, " << threads << " threads";
+    }
+  }
+  std::vector<int> down = {5, 4, 3, 2, 1, 0};
+  mm::parallel_sort(down, 2, std::greater<>());
+  EXPECT_EQ(down, (std::vector<int>{5, 4, 3, 2, 1, 0}));
+  mm::parallel_sort(down, 2);
+  EXPECT_EQ(down, (std::vector<int>{0, 1, 2, 3, 4, 5}));
 }
