@@ -33,7 +33,15 @@
 #endif
 #endif
 #ifdef MM_FUZZ_ASAN
+#if __has_include(<sanitizer/allocator_interface.h>)
 #include <sanitizer/allocator_interface.h>
+#else  // GCC ships no allocator_interface.h; its libasan has the functions (scripts/sanitize builds this too)
+extern "C" {
+size_t __sanitizer_get_allocated_size(const volatile void* p);
+int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
+                                              void (*free_hook)(const volatile void*));
+}
+#endif
 #endif
 
 namespace mm::fuzz {
