@@ -147,8 +147,8 @@ class TwoEnded {
   }
 
   // Grids of the live faces with cells of the live faces' mean box extent (their longest box side),
-  // built again whenever the mesh has lost a third of its faces since, or the faces inserted since
-  // outnumber half the entries built, so that neither the cells outgrow the faces nor old entries pile
+  // built again whenever the mesh has lost a third of its faces since, or the entries inserted since
+  // outnumber twice the entries built, so that neither the cells outgrow the faces nor old entries pile
   // up. (Cells of the mean edge length, from the area, were 1.5 x slower on cow -> horse: the overlay's
   // slivers are long, and each covered dozens of cells.)
   void rebuild_grids(int64_t faces) {

@@ -52,9 +52,10 @@ struct TwoEndedReport {
 // The overlay's vertex count and the peak memory of the morph up to the end of this simplification,
 // estimated from the inputs' sizes before any of it is built: the vertices of both inputs plus their
 // edges' crossings, about 3.5 sqrt(source edges x target edges) for the embeddings of this pipeline
-// (3.1-3.6 on the six shared pairs), and about 2.2 KB per overlay vertex (peak RSS of cow -> horse,
-// 392 MB for 177k overlay vertices; armadillo -> horse subdivided to 1.4M and 1.6M faces had reached
-// 18.6 GB for an estimated 9.2M when it was stopped).
+// (3.1 on armadillo -> homer, 3.6 on cow -> horse; the estimate is within 8-20% of the overlay on all
+// six shared pairs), and about 2.2 KB per overlay vertex (peak RSS of cow -> horse, 392 MB for 177k
+// overlay vertices; armadillo -> horse subdivided to 1.4M and 1.6M faces had reached 18.6 GB for an
+// estimated 9.2M when it was stopped).
 struct TwoEndedEstimate {
   int64_t overlay_vertices = 0;
   double bytes = 0.0;

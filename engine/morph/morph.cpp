@@ -92,8 +92,8 @@ void check_memory(const Side& src, const Side& tgt, double limit_gb) {
   const TwoEndedEstimate e = estimate_two_ended(src.in.mesh.num_vertices(), src.in.mesh.num_faces(),
                                                 tgt.in.mesh.num_vertices(), tgt.in.mesh.num_faces());
   if (limit_gb <= 0 || e.bytes <= limit_gb * 1e9) return;
-  char msg[512];
-  std::snprintf(msg, sizeof msg,
+  std::vector<char> msg(512 + src.path.size() + tgt.path.size());  // room for both paths, whatever they are
+  std::snprintf(msg.data(), msg.size(),
                 "%s -> %s: the default morph mesh (--topology metamesh) would need about %.1f GB for these "
                 "inputs (%lld + %lld vertices, an overlay of about %.1fM vertices), over --memory-limit %g GB: "
                 "simplify the inputs (metamorph simplify --vertices N), use --topology pseudo (less memory, "
@@ -101,7 +101,7 @@ void check_memory(const Side& src, const Side& tgt, double limit_gb) {
                 src.path.c_str(), tgt.path.c_str(), e.bytes / 1e9, static_cast<long long>(src.in.mesh.num_vertices()),
                 static_cast<long long>(tgt.in.mesh.num_vertices()), static_cast<double>(e.overlay_vertices) / 1e6,
                 limit_gb);
-  throw InputError(msg);
+  throw InputError(msg.data());
 }
 
 // The two-ended simplification of the overlay (engine/metamesh/simplify_two_ended.hpp). Its exact
