@@ -19,12 +19,12 @@ class FaceGrid {
  public:
   FaceGrid() : cells_(kMinCells) {}
 
-  // Empties the grid and sets its cell size.
+  // Empties the grid and sets its cell size. Only the cells in use are reset: a grid cleared for every
+  // pass (few entries each time) does not pay for the size of its largest use.
   void clear(double cell) {
     inv_ = 1.0 / cell;
-    std::fill(cells_.begin(), cells_.end(), Cell{});
-    fixed_.clear(), chain_.clear();
-    used_ = 0;
+    for (uint32_t i : used_) cells_[i] = Cell{};
+    fixed_.clear(), chain_.clear(), used_.clear();
   }
 
   // Empties the grid, then lists faces 0..n-1 but those with skip[f], box_of(f, lo, hi) giving each box.
@@ -35,7 +35,10 @@ class FaceGrid {
     for (int32_t f = 0; f < n; ++f)  // count, then place
       if (!skip[f]) box_of(f, lo, hi), each_cell(lo, hi, [&](uint64_t key) { ++cells_[slot(key)].end; });
     uint32_t sum = 0;
-    for (Cell& c : cells_) c.begin = sum, sum += c.end, c.end = c.begin;
+    for (uint32_t i : used_) {
+      Cell& c = cells_[i];
+      c.begin = sum, sum += c.end, c.end = c.begin;
+    }
     fixed_.resize(sum);
     for (int32_t f = 0; f < n; ++f)
       if (!skip[f]) {
@@ -76,12 +79,13 @@ class FaceGrid {
  private:
   struct Box {  // in floats, rounded outwards
     float lo[3], hi[3];
+    // Moved out by 2^-22 of the value (and 2^-100) before rounding: a float's half ulp is at most 2^-24
+    // of it, so the rounded bound stays outside (coordinates are far inside the float range).
     static Box around(const Vec3& lo, const Vec3& hi) {
       Box b;
       for (int k = 0; k < 3; ++k) {
-        b.lo[k] = static_cast<float>(lo[k]), b.hi[k] = static_cast<float>(hi[k]);
-        if (b.lo[k] > lo[k]) b.lo[k] = std::nextafter(b.lo[k], -INFINITY);
-        if (b.hi[k] < hi[k]) b.hi[k] = std::nextafter(b.hi[k], INFINITY);
+        b.lo[k] = static_cast<float>(lo[k] - std::abs(lo[k]) * 0x1p-22 - 0x1p-100);
+        b.hi[k] = static_cast<float>(hi[k] + std::abs(hi[k]) * 0x1p-22 + 0x1p-100);
       }
       return b;
     }
@@ -121,10 +125,10 @@ class FaceGrid {
   static size_t hash(uint64_t key) { return static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> 20); }
 
   size_t slot(uint64_t key) {
-    if (2 * (used_ + 1) > cells_.size()) grow();
+    if (2 * (used_.size() + 1) > cells_.size()) grow();
     size_t i = hash(key) & (cells_.size() - 1);
     while (cells_[i].key != key && cells_[i].key != kEmpty) i = (i + 1) & (cells_.size() - 1);
-    if (cells_[i].key == kEmpty) cells_[i].key = key, ++used_;
+    if (cells_[i].key == kEmpty) cells_[i].key = key, used_.push_back(static_cast<uint32_t>(i));
     return i;
   }
   const Cell* find(uint64_t key) const {
@@ -137,12 +141,13 @@ class FaceGrid {
   }
   void grow() {
     std::vector<Cell> cells(2 * cells_.size());
-    for (const Cell& c : cells_)
-      if (c.key != kEmpty) {
-        size_t j = hash(c.key) & (cells.size() - 1);
-        while (cells[j].key != kEmpty) j = (j + 1) & (cells.size() - 1);
-        cells[j] = c;
-      }
+    for (uint32_t& i : used_) {
+      const Cell& c = cells_[i];
+      size_t j = hash(c.key) & (cells.size() - 1);
+      while (cells[j].key != kEmpty) j = (j + 1) & (cells.size() - 1);
+      cells[j] = c;
+      i = static_cast<uint32_t>(j);
+    }
     cells_.swap(cells);
   }
 
@@ -152,7 +157,7 @@ class FaceGrid {
   std::vector<Cell> cells_;
   std::vector<Entry> fixed_;
   std::vector<Link> chain_;
-  size_t used_ = 0;
+  std::vector<uint32_t> used_;  // the slots in use
 };
 
 }  // namespace mm

@@ -10,7 +10,9 @@
 // takes them in that order while their stars are disjoint from those already taken (u and its ring
 // unmarked), up to a share of the vertices. The taken collapses touch disjoint regions, so they are
 // checked and applied side by side (TBB) with the same result in any order: the parallel path equals the
-// serial loop bitwise. A refused direction stays refused until a collapse changes its neighbourhood (the
+// serial loop bitwise. Their new faces may still meet each other: each accepted candidate is tested
+// against the earlier ones side by side, and a short loop in pass order then refuses those that meet an
+// earlier one that stays, as applying them one by one would. A refused direction stays refused until a collapse changes its neighbourhood (the
 // 2-ring of the kept vertex); the run ends when no open candidate is left.
 //
 // Removed vertices are kept as points attached to faces (point lists per face), with the midpoints of the
@@ -79,6 +81,7 @@ struct Scratch {
   std::vector<std::pair<int32_t, int32_t>> moved;  // (point, fan index)
   std::vector<Tri> fresh;              // the new faces
   std::vector<int32_t> near;           // grid candidates
+  std::vector<int32_t> conflicts;      // the pass's earlier accepted candidates whose new faces meet these
   std::vector<Vec3> lo, hi;            // the new faces' boxes
 };
 
@@ -187,9 +190,10 @@ class TwoEnded {
   void run(TwoEndedReport& r) {
     const int32_t n = static_cast<int32_t>(out_.size());
     int32_t alive = n;
-    for (int32_t v = 0; v < n; ++v) push(v, false);
+    std::vector<int32_t> taken, again, open;
+    for (int32_t v = 0; v < n; ++v) open.push_back(v);
+    push(open, false);
     std::make_heap(heap_.begin(), heap_.end(), std::greater<>{});
-    std::vector<int32_t> taken, again;
     std::vector<uint64_t> deferred;
     std::vector<uint8_t> outcome;
     int64_t at_last_retry = -1;
@@ -223,32 +227,41 @@ class TwoEnded {
         at_last_retry = r.collapses;
         ++r.retries;
         std::fill(refused_.begin(), refused_.end(), 0);
+        open.clear();
         for (int32_t v = 0; v < n; ++v)
-          if (out_[v] >= 0) push(v);
+          if (out_[v] >= 0) open.push_back(v);
+        push(open, true);
         continue;
       }
       ++r.passes;
       if (grids_stale(2 * static_cast<int64_t>(alive) - 4)) rebuild_grids(2 * static_cast<int64_t>(alive) - 4);
-      // The checks side by side (their stars are disjoint; against the mesh as the pass found it), then
-      // in order: the new faces against those of the collapses applied before them in this pass, and the
-      // collapse itself.
+      // The checks side by side (their stars are disjoint; against the mesh as the pass found it), and
+      // each accepted candidate's new faces against those of the accepted candidates before it. Then,
+      // in order, a candidate is refused if one before it that stays accepted meets it: the result of
+      // applying them one by one, each checked against those applied before it. The collapses touch
+      // disjoint stars, so they are applied side by side.
       outcome.assign(taken.size(), kAccepted);
       if (scratch_.size() < taken.size()) scratch_.resize(taken.size());
       mm::for_range(exec_, size_t{0}, taken.size(), 16, [&](size_t lo, size_t hi) {
         for (size_t i = lo; i < hi; ++i) outcome[i] = check(taken[i], scratch_[i]);
       });
-      for (FaceGrid& g : pass_grid_) g.clear(g.cell());
-      for (size_t i = 0; i < taken.size(); ++i) {
-        if (outcome[i] != kAccepted) continue;
-        if (!intersection_free(taken[i], scratch_[i], pass_grid_)) {
-          outcome[i] = kIntersect;
-          continue;
-        }
-        collapse(taken[i], scratch_[i]);
-        for (int e = 0; e < 2; ++e)
-          if (opt_.check_intersections[e])
-            for (int32_t x : scratch_[i].fan) insert(e, x / 3, grid_[e]), insert(e, x / 3, pass_grid_[e]);
-      }
+      find_conflicts(taken, outcome);
+      for (size_t i = 0; i < taken.size(); ++i)
+        if (outcome[i] == kAccepted)
+          for (int32_t c : scratch_[i].conflicts)
+            if (outcome[c] == kAccepted) {
+              outcome[i] = kIntersect;
+              break;
+            }
+      mm::for_range(exec_, size_t{0}, taken.size(), 64, [&](size_t lo, size_t hi) {
+        for (size_t i = lo; i < hi; ++i)
+          if (outcome[i] == kAccepted) collapse(taken[i], scratch_[i]);
+      });
+      for (size_t i = 0; i < taken.size(); ++i)
+        if (outcome[i] == kAccepted)
+          for (int e = 0; e < 2; ++e)
+            if (opt_.check_intersections[e])
+              for (int32_t x : scratch_[i].fan) insert(e, x / 3, grid_[e]);
       dirty_.clear();
       again.clear();
       for (size_t i = 0; i < taken.size(); ++i) {
@@ -286,24 +299,36 @@ class TwoEnded {
       });
       for (int32_t h : dirty_) refused_[h] = 0;
       ++tick_;
+      open.clear();
       for (int32_t v : again)
-        if (mark_[v] != tick_) mark_[v] = tick_, push(v);
+        if (mark_[v] != tick_) mark_[v] = tick_, open.push_back(v);
+      push(open, true);
     }
   }
 
-  // Queues vertex u's cheapest open collapse (its outgoing halfedges neither refused nor pinned) unless
-  // it is already queued so; the heap order is restored unless `sift` is false.
-  void push(int32_t u, bool sift = true) {
-    uint64_t k = kNoKey;
-    around(u, [&](int32_t x) {
-      if (!refused_[x] && cost_[x] != kNoEntry)
-        k = std::min(k, (static_cast<uint64_t>(cost_[x]) << 32) | static_cast<uint32_t>(x));
+  // Queues each vertex u of `vs` (no repeats) with its cheapest open collapse (its outgoing halfedges
+  // neither refused nor pinned) unless it is already queued so: the keys side by side, then the heap in
+  // order, its order restored unless `sift` is false.
+  void push(const std::vector<int32_t>& vs, bool sift) {
+    keys_.resize(vs.size());
+    mm::for_range(exec_, size_t{0}, vs.size(), 2048, [&](size_t lo, size_t hi) {
+      for (size_t i = lo; i < hi; ++i) {
+        uint64_t k = kNoKey;
+        around(vs[i], [&](int32_t x) {
+          if (!refused_[x] && cost_[x] != kNoEntry)
+            k = std::min(k, (static_cast<uint64_t>(cost_[x]) << 32) | static_cast<uint32_t>(x));
+        });
+        keys_[i] = k;
+      }
     });
-    if (queued_[u] == k) return;
-    queued_[u] = k;
-    if (k == kNoKey) return;
-    heap_.push_back(k);
-    if (sift) std::push_heap(heap_.begin(), heap_.end(), std::greater<>{});
+    for (size_t i = 0; i < vs.size(); ++i) {
+      const uint64_t k = keys_[i];
+      if (queued_[vs[i]] == k) continue;
+      queued_[vs[i]] = k;
+      if (k == kNoKey) continue;
+      heap_.push_back(k);
+      if (sift) std::push_heap(heap_.begin(), heap_.end(), std::greater<>{});
+    }
   }
 
   // Writes the result into o (vertices in their overlay order, faces in face order).
@@ -605,7 +630,7 @@ class TwoEnded {
     const Outcome o = fan_check(h, s);
     if (o != kAccepted) return o;
     if (!error_ok(h, s)) return kError;
-    return intersection_free(h, s, grid_) ? kAccepted : kIntersect;
+    return intersection_free(h, s) ? kAccepted : kIntersect;
   }
 
   void insert(int e, int32_t f, FaceGrid& grid) const {
@@ -625,57 +650,115 @@ class TwoEnded {
     return false;
   }
 
+  // The new faces of h's fan at end e into s.fresh, their boxes into s.lo, s.hi, and the fan's box into
+  // lo, hi; false if one is collinear.
+  bool fan_faces(int32_t h, Scratch& s, const Vec3* P, Vec3& lo, Vec3& hi) const {
+    const int32_t v = to(h), j = static_cast<int32_t>(s.fan.size());
+    s.fresh.resize(j), s.lo.resize(j), s.hi.resize(j);
+    lo = hi = P[v];
+    for (int32_t i = 0; i < j; ++i) {
+      const Tri& t = s.fresh[i] = {v, to(s.fan[i]), to(next(s.fan[i]))};
+      if (collinear(P[t[0]], P[t[1]], P[t[2]])) return false;
+      s.lo[i] = P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]), s.hi[i] = P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]);
+      lo = lo.cwiseMin(s.lo[i]), hi = hi.cwiseMax(s.hi[i]);
+    }
+    return true;
+  }
+
+  // Some new face of h's fan (s.fresh, boxes s.lo, s.hi, fan box lo, hi) meets face g, which shares no
+  // vertex with from(h), where no face of the old star met g already.
+  bool fan_meets(int32_t h, const Scratch& s, const Vec3* P, const Vec3& lo, const Vec3& hi, const Tri& g) const {
+    const Vec3 glo = P[g[0]].cwiseMin(P[g[1]]).cwiseMin(P[g[2]]), ghi = P[g[0]].cwiseMax(P[g[1]]).cwiseMax(P[g[2]]);
+    if ((glo.array() > hi.array()).any() || (ghi.array() < lo.array()).any()) return false;
+    bool tested = false;
+    for (size_t i = 0; i < s.fresh.size(); ++i) {
+      if ((glo.array() > s.hi[i].array()).any() || (ghi.array() < s.lo[i].array()).any()) continue;
+      if (!tested) {
+        tested = true;
+        if (collinear(P[g[0]], P[g[1]], P[g[2]])) return false;  // a degenerate face meets nothing by this rule
+      }
+      if (faces_intersect(P, s.fresh[i], g)) return !star_meets(h, P, g);
+    }
+    return false;
+  }
+
   // No face of v's new fan (s.fan) meets, at either end, a face outside u's old star other than by a
-  // shared vertex or edge (unless a face of the old star met it too) (kernels/tri_tri.hpp faces_intersect, CGAL's rule, exact), nor a non-adjacent
-  // face of the fan itself. The candidates come from the grids (one per end; the fan itself only at an
-  // end left out of check_intersections).
-  bool intersection_free(int32_t h, Scratch& s, const FaceGrid* grid) const {
-    const int32_t u = from(h), v = to(h), j = static_cast<int32_t>(s.fan.size());
+  // shared vertex or edge (unless a face of the old star met it too) (kernels/tri_tri.hpp
+  // faces_intersect, CGAL's rule, exact), nor a non-adjacent face of the fan itself. The candidates come
+  // from the grids (one per end; the fan itself only at an end left out of check_intersections).
+  bool intersection_free(int32_t h, Scratch& s) const {
+    const int32_t u = from(h), j = static_cast<int32_t>(s.fan.size());
     for (int e = 0; e < 2; ++e) {
       const Vec3* P = P_[e].data();
-      s.fresh.resize(j);
-      for (int32_t i = 0; i < j; ++i) {
-        s.fresh[i] = {v, to(s.fan[i]), to(next(s.fan[i]))};
-        if (collinear(P[s.fresh[i][0]], P[s.fresh[i][1]], P[s.fresh[i][2]])) return false;
-      }
+      Vec3 lo, hi;
+      if (!fan_faces(h, s, P, lo, hi)) return false;
       for (int32_t i = 0; i < j; ++i)
         for (int32_t k = i + 2; k < j; ++k)
           if (faces_intersect(P, s.fresh[i], s.fresh[k])) return false;
       if (!opt_.check_intersections[e]) continue;
-      // One grid query for the whole fan, then each candidate against the new faces its box meets.
-      s.lo.resize(j), s.hi.resize(j);
-      Vec3 lo = P[v], hi = P[v];
-      for (int32_t i = 0; i < j; ++i) {
-        const Tri& t = s.fresh[i];
-        s.lo[i] = P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]), s.hi[i] = P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]);
-        lo = lo.cwiseMin(s.lo[i]), hi = hi.cwiseMax(s.hi[i]);
-      }
       // Each face once: a per-thread stamp per face slot (faces are never added).
       thread_local std::vector<uint32_t> seen;
       thread_local uint32_t stamp = 0;
       if (seen.size() != F_.size()) seen.assign(F_.size(), 0), stamp = 0;
       if (++stamp == 0) std::fill(seen.begin(), seen.end(), 0), stamp = 1;
       s.near.clear();
-      grid[e].query(lo, hi, [&](int32_t f) {
+      grid_[e].query(lo, hi, [&](int32_t f) {
         if (seen[f] != stamp) seen[f] = stamp, s.near.push_back(f);
       });
       for (int32_t f : s.near) {
         const Tri& g = F_[f];
         if (fdead_[f] || g[0] == u || g[1] == u || g[2] == u) continue;  // dead, or replaced by the fan
-        const Vec3 glo = P[g[0]].cwiseMin(P[g[1]]).cwiseMin(P[g[2]]), ghi = P[g[0]].cwiseMax(P[g[1]]).cwiseMax(P[g[2]]);
-        if ((glo.array() > hi.array()).any() || (ghi.array() < lo.array()).any()) continue;
-        bool tested = false;
-        for (int32_t i = 0; i < j; ++i) {
-          if ((glo.array() > s.hi[i].array()).any() || (ghi.array() < s.lo[i].array()).any()) continue;
-          if (!tested) {
-            tested = true;
-            if (collinear(P[g[0]], P[g[1]], P[g[2]])) break;  // a degenerate face meets nothing by this rule
-          }
-          if (faces_intersect(P, s.fresh[i], g) && !star_meets(h, P, g)) return false;
-        }
+        if (fan_meets(h, s, P, lo, hi, g)) return false;
       }
     }
     return true;
+  }
+
+  // The accepted candidates of this pass (taken[i] with outcome[i] accepted) before candidate i whose
+  // new faces meet one of i's at a checked end, into scratch_[i].conflicts. The fans of a pass share no
+  // vertex (their stars are disjoint), and a candidate's old star stays as it is until it is applied,
+  // so each test gives the same answer whichever collapses were applied before it.
+  void find_conflicts(const std::vector<int32_t>& taken, const std::vector<uint8_t>& outcome) {
+    pass_tri_.clear(), pass_owner_.clear();
+    for (size_t i = 0; i < taken.size(); ++i) {
+      scratch_[i].conflicts.clear();
+      if (outcome[i] != kAccepted) continue;
+      const int32_t v = to(taken[i]);
+      for (int32_t x : scratch_[i].fan)
+        pass_tri_.push_back({v, to(x), to(next(x))}), pass_owner_.push_back(static_cast<int32_t>(i));
+    }
+    for (int e = 0; e < 2; ++e) {
+      if (!opt_.check_intersections[e]) continue;
+      const Vec3* P = P_[e].data();
+      pass_grid_[e].clear(pass_grid_[e].cell());
+      for (size_t k = 0; k < pass_tri_.size(); ++k) {
+        const Tri& t = pass_tri_[k];
+        pass_grid_[e].insert(static_cast<int32_t>(k), P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]),
+                             P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]));
+      }
+    }
+    mm::for_range(exec_, size_t{0}, taken.size(), 16, [&](size_t lo, size_t hi) {
+      for (size_t i = lo; i < hi; ++i)
+        if (outcome[i] == kAccepted) conflicts_of(taken[i], static_cast<int32_t>(i), scratch_[i]);
+    });
+  }
+
+  void conflicts_of(int32_t h, int32_t i, Scratch& s) const {
+    for (int e = 0; e < 2; ++e) {
+      if (!opt_.check_intersections[e]) continue;
+      const Vec3* P = P_[e].data();
+      Vec3 lo, hi;
+      fan_faces(h, s, P, lo, hi);  // none is collinear: the check passed
+      s.near.clear();
+      pass_grid_[e].query(lo, hi, [&](int32_t k) {
+        if (pass_owner_[k] < i) s.near.push_back(k);
+      });
+      std::sort(s.near.begin(), s.near.end());
+      s.near.erase(std::unique(s.near.begin(), s.near.end()), s.near.end());
+      for (int32_t k : s.near)
+        if ((s.conflicts.empty() || s.conflicts.back() != pass_owner_[k]) && fan_meets(h, s, P, lo, hi, pass_tri_[k]))
+          s.conflicts.push_back(pass_owner_[k]);
+    }
   }
 
   void collapse(int32_t h, const Scratch& s) {
@@ -720,9 +803,12 @@ class TwoEnded {
   std::vector<uint8_t> fdead_, pinned_, refused_;
   std::vector<uint32_t> cost_, mark_, hmark_;
   uint32_t tick_ = 0;
-  std::vector<uint64_t> heap_, queued_;  // min-heap of (cost bits << 32 | halfedge); each vertex's live key
+  // The min-heap of (cost bits << 32 | halfedge); each vertex's live key; push()'s keys.
+  std::vector<uint64_t> heap_, queued_, keys_;
   std::vector<Point> pts_;
-  FaceGrid grid_[2], pass_grid_[2];         // per end: the live faces; this pass's new ones
+  FaceGrid grid_[2], pass_grid_[2];         // per end: the live faces; this pass's new ones (pass_tri_)
+  std::vector<Tri> pass_tri_;               // the new faces of this pass's accepted candidates
+  std::vector<int32_t> pass_owner_;         // the candidate (index into the pass) of each
   int64_t grid_faces_ = 0;                  // faces at the last rebuild
   std::vector<Scratch> scratch_;            // per candidate of a pass
 };
