@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/check/hausdorff.hpp"
+#include "engine/check/surface_defects.hpp"
 #include "engine/metamesh/overlay.hpp"
 #include "engine/metamesh/simplify_two_ended.hpp"
 #include "metamesh_fixtures.hpp"
@@ -67,6 +68,26 @@ TEST(TwoEnded, FoldFreeAtBothEndsWhereTheInputsAre) {
   simplify_two_ended(p.o, TwoEndedOptions{}, {});
   EXPECT_EQ(folded_edges(p.o.source_pos, p.o.F), 0);
   EXPECT_EQ(folded_edges(p.o.target_pos, p.o.F), 0);
+}
+
+// With the check at both ends, no new face meets another at either end: neither a face of the mesh as a
+// pass found it, nor one made earlier in the same pass (whose collapses are checked side by side). The
+// inputs are thin lenses (z squashed 40 times), so that collapses on the two sides of the lens can cross.
+TEST(TwoEnded, NoSelfIntersectionAtEitherEndWhereTheInputsHaveNone) {
+  for (uint64_t seed : {5, 21}) {
+    Pair p{make_input(0, 4, 1, seed), make_input(1, 5, 1, seed + 7), {}};
+    for (Input* in : {&p.a, &p.b})
+      for (Vec3& v : in->mesh.V) v.z() /= 40;
+    ASSERT_EQ(count_self_intersections(p.a.mesh.V, p.a.mesh.F, {}), 0);
+    ASSERT_EQ(count_self_intersections(p.b.mesh.V, p.b.mesh.F, {}), 0);
+    p.o = build_overlay(p.a.mesh, p.a.S, p.b.mesh, p.b.S, {});
+    TwoEndedOptions opt;
+    opt.tolerance = 0.01;
+    const TwoEndedReport r = simplify_two_ended(p.o, opt, {});
+    EXPECT_GT(r.collapses, 0);
+    EXPECT_EQ(count_self_intersections(p.o.source_pos, p.o.F, {}), 0) << "seed " << seed;
+    EXPECT_EQ(count_self_intersections(p.o.target_pos, p.o.F, {}), 0) << "seed " << seed;
+  }
 }
 
 TEST(TwoEnded, PinnedVerticesSurviveWithTheirPositions) {

@@ -157,9 +157,8 @@ class TwoEnded {
   void rebuild_grids(int64_t faces) {
     grid_faces_ = faces;
     for (int e = 0; e < 2; ++e) {
-      const double cell = mean_extent(e);
-      pass_grid_[e].clear(cell);
       if (!opt_.check_intersections[e]) continue;
+      const double cell = mean_extent(e);
       const std::vector<Vec3>& P = P_[e];
       grid_[e].build(cell, static_cast<int32_t>(F_.size()), fdead_, [&](int32_t f, Vec3& lo, Vec3& hi) {
         const Tri& t = F_[f];
@@ -714,50 +713,64 @@ class TwoEnded {
     return true;
   }
 
-  // The accepted candidates of this pass (taken[i] with outcome[i] accepted) before candidate i whose
-  // new faces meet one of i's at a checked end, into scratch_[i].conflicts. The fans of a pass share no
+  // The accepted candidates of this pass (taken[i] with outcome[i] accepted) before candidate k whose
+  // new faces meet one of k's at a checked end, into scratch_[k].conflicts. The fans of a pass share no
   // vertex (their stars are disjoint), and a candidate's old star stays as it is until it is applied,
-  // so each test gives the same answer whichever collapses were applied before it.
+  // so each test gives the same answer whichever collapses were applied before it. The pairs to test are
+  // those whose fan boxes overlap (a sweep along x); few are, and fewer meet.
   void find_conflicts(const std::vector<int32_t>& taken, const std::vector<uint8_t>& outcome) {
-    pass_tri_.clear(), pass_owner_.clear();
+    accepted_.clear();
     for (size_t i = 0; i < taken.size(); ++i) {
       scratch_[i].conflicts.clear();
-      if (outcome[i] != kAccepted) continue;
-      const int32_t v = to(taken[i]);
-      for (int32_t x : scratch_[i].fan)
-        pass_tri_.push_back({v, to(x), to(next(x))}), pass_owner_.push_back(static_cast<int32_t>(i));
+      if (outcome[i] == kAccepted) accepted_.push_back(static_cast<int32_t>(i));
     }
+    const size_t n = accepted_.size();
     for (int e = 0; e < 2; ++e) {
       if (!opt_.check_intersections[e]) continue;
-      const Vec3* P = P_[e].data();
-      pass_grid_[e].clear(pass_grid_[e].cell());
-      for (size_t k = 0; k < pass_tri_.size(); ++k) {
-        const Tri& t = pass_tri_[k];
-        pass_grid_[e].insert(static_cast<int32_t>(k), P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]),
-                             P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]));
-      }
-    }
-    mm::for_range(exec_, size_t{0}, taken.size(), 16, [&](size_t lo, size_t hi) {
-      for (size_t i = lo; i < hi; ++i)
-        if (outcome[i] == kAccepted) conflicts_of(taken[i], static_cast<int32_t>(i), scratch_[i]);
-    });
-  }
-
-  void conflicts_of(int32_t h, int32_t i, Scratch& s) const {
-    for (int e = 0; e < 2; ++e) {
-      if (!opt_.check_intersections[e]) continue;
-      const Vec3* P = P_[e].data();
-      Vec3 lo, hi;
-      fan_faces(h, s, P, lo, hi);  // none is collinear: the check passed
-      s.near.clear();
-      pass_grid_[e].query(lo, hi, [&](int32_t k) {
-        if (pass_owner_[k] < i) s.near.push_back(k);
+      const std::vector<Vec3>& P = P_[e];
+      fan_lo_.resize(n), fan_hi_.resize(n);
+      mm::for_range(exec_, size_t{0}, n, 256, [&](size_t lo, size_t hi) {
+        for (size_t a = lo; a < hi; ++a) {
+          const int32_t i = accepted_[a], h = taken[i];
+          Vec3 l = P[to(h)], u = l;
+          for (int32_t x : scratch_[i].fan) l = l.cwiseMin(P[to(x)]), u = u.cwiseMax(P[to(x)]);
+          const Vec3& last = P[to(next(scratch_[i].fan.back()))];
+          fan_lo_[a] = l.cwiseMin(last), fan_hi_[a] = u.cwiseMax(last);
+        }
       });
-      std::sort(s.near.begin(), s.near.end());
-      s.near.erase(std::unique(s.near.begin(), s.near.end()), s.near.end());
-      for (int32_t k : s.near)
-        if ((s.conflicts.empty() || s.conflicts.back() != pass_owner_[k]) && fan_meets(h, s, P, lo, hi, pass_tri_[k]))
-          s.conflicts.push_back(pass_owner_[k]);
+      sweep_.resize(n);
+      for (size_t a = 0; a < n; ++a) sweep_[a] = static_cast<int32_t>(a);
+      std::sort(sweep_.begin(), sweep_.end(), [&](int32_t a, int32_t b) {
+        return fan_lo_[a][0] != fan_lo_[b][0] ? fan_lo_[a][0] < fan_lo_[b][0] : a < b;
+      });
+      pairs_.clear();  // (later, earlier) as indices into accepted_
+      for (size_t q = 0; q < n; ++q)
+        for (size_t r = q + 1; r < n && fan_lo_[sweep_[r]][0] <= fan_hi_[sweep_[q]][0]; ++r) {
+          const int32_t a = sweep_[q], b = sweep_[r];
+          if ((fan_lo_[a].array() > fan_hi_[b].array()).any() || (fan_lo_[b].array() > fan_hi_[a].array()).any()) continue;
+          pairs_.push_back(a < b ? std::pair{b, a} : std::pair{a, b});
+        }
+      std::sort(pairs_.begin(), pairs_.end());
+      groups_.clear();  // where each later candidate's pairs start
+      for (size_t q = 0; q < pairs_.size(); ++q)
+        if (q == 0 || pairs_[q].first != pairs_[q - 1].first) groups_.push_back(static_cast<int32_t>(q));
+      groups_.push_back(static_cast<int32_t>(pairs_.size()));
+      mm::for_range(exec_, size_t{0}, groups_.size() - 1, 16, [&](size_t lo, size_t hi) {
+        for (size_t g = lo; g < hi; ++g) {
+          const int32_t k = accepted_[pairs_[groups_[g]].first];
+          Scratch& s = scratch_[k];
+          Vec3 flo, fhi;
+          fan_faces(taken[k], s, P.data(), flo, fhi);  // none is collinear: the check passed
+          for (int32_t q = groups_[g]; q < groups_[g + 1]; ++q) {
+            const int32_t i = accepted_[pairs_[q].second], v = to(taken[i]);
+            for (int32_t x : scratch_[i].fan)
+              if (fan_meets(taken[k], s, P.data(), flo, fhi, {v, to(x), to(next(x))})) {
+                s.conflicts.push_back(i);
+                break;
+              }
+          }
+        }
+      });
     }
   }
 
@@ -806,9 +819,11 @@ class TwoEnded {
   // The min-heap of (cost bits << 32 | halfedge); each vertex's live key; push()'s keys.
   std::vector<uint64_t> heap_, queued_, keys_;
   std::vector<Point> pts_;
-  FaceGrid grid_[2], pass_grid_[2];         // per end: the live faces; this pass's new ones (pass_tri_)
-  std::vector<Tri> pass_tri_;               // the new faces of this pass's accepted candidates
-  std::vector<int32_t> pass_owner_;         // the candidate (index into the pass) of each
+  FaceGrid grid_[2];                        // per end: the live faces
+  // find_conflicts(): the pass's accepted candidates, their fan boxes, their sweep order, the pairs
+  std::vector<int32_t> accepted_, sweep_, groups_;
+  std::vector<Vec3> fan_lo_, fan_hi_;
+  std::vector<std::pair<int32_t, int32_t>> pairs_;
   int64_t grid_faces_ = 0;                  // faces at the last rebuild
   std::vector<Scratch> scratch_;            // per candidate of a pass
 };
