@@ -57,6 +57,10 @@ class FaceGrid {
     });
   }
 
+  // Room for n inserted entries, allocated once and kept by clear() and build(): growing the chains by
+  // doubling would touch fresh memory again and again (slow on first touch).
+  void reserve_inserted(size_t n) { chain_.reserve(n); }
+
   double cell() const { return 1.0 / inv_; }
   size_t inserted() const { return chain_.size(); }
   size_t built() const { return fixed_.size(); }

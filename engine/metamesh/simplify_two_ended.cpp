@@ -164,6 +164,7 @@ class TwoEnded {
         const Tri& t = F_[f];
         lo = P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]), hi = P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]);
       });
+      grid_[e].reserve_inserted(3 * grid_[e].built());  // grids_stale() lets in twice the built entries, then a pass
     }
   }
 
