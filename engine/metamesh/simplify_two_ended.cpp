@@ -5,9 +5,9 @@
 // along a Morton curve of their sphere positions. Every halfedge u -> v is a candidate collapse with its
 // own cost.
 //
-// Passes (meshoptimizer's batching, made parallel): each pass sorts the edges by the cost of their
-// cheaper open direction (radix sort of (cost bits << 32 | halfedge) keys, so ties break by index), and
-// takes them in that order while their stars are disjoint from those already taken (u and its ring
+// Passes (meshoptimizer's batching, made parallel): each vertex is queued with its cheapest open
+// direction in a min-heap of (cost bits << 32 | halfedge) keys (so ties break by index); each pass pops
+// them cheapest first and takes those whose stars are disjoint from those already taken (u and its ring
 // unmarked), up to a share of the vertices. The taken collapses touch disjoint regions, so they are
 // checked and applied side by side (TBB) with the same result in any order: the parallel path equals the
 // serial loop bitwise. Their new faces may still meet each other: each accepted candidate is tested
