@@ -21,8 +21,11 @@ if(MM_TSAN)
   add_link_options(-fsanitize=thread)
 endif()
 if(MM_SANITIZE OR MM_FUZZ)
-  # Every report is fatal; the engine's asserts (kernel preconditions) are compiled in.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -UNDEBUG)
+  # Every report is fatal; the engine's asserts (kernel preconditions) are compiled in. Left out: ASan's
+  # use-after-scope poisoning of stack temporaries, UBSan's alignment check and Eigen's own asserts, which
+  # made Eigen's small fixed-size arithmetic 7 times slower than with them off (README, scripts/sanitize).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-sanitize=alignment
+                      -fno-sanitize-address-use-after-scope -fno-omit-frame-pointer -g -UNDEBUG -DEIGEN_NO_DEBUG)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(MM_FUZZ)
