@@ -197,6 +197,11 @@ class TwoEnded {
     std::vector<uint64_t> deferred;
     std::vector<uint8_t> outcome;
     int64_t at_last_retry = -1;
+    Timer phase;
+    auto lap = [&phase](double& seconds) {
+      seconds += phase.seconds();
+      phase.reset();
+    };
     for (;;) {
       // The cheapest open candidates whose stars are disjoint; the others wait for the next pass.
       ++tick_;
@@ -231,10 +236,13 @@ class TwoEnded {
         for (int32_t v = 0; v < n; ++v)
           if (out_[v] >= 0) open.push_back(v);
         push(open, true);
+        lap(r.seconds_requeue);
         continue;
       }
       ++r.passes;
+      lap(r.seconds_choose);
       if (grids_stale(2 * static_cast<int64_t>(alive) - 4)) rebuild_grids(2 * static_cast<int64_t>(alive) - 4);
+      lap(r.seconds_grids);
       // The checks side by side (their stars are disjoint; against the mesh as the pass found it), and
       // each accepted candidate's new faces against those of the accepted candidates before it. Then,
       // in order, a candidate is refused if one before it that stays accepted meets it: the result of
@@ -245,6 +253,7 @@ class TwoEnded {
       mm::for_range(exec_, size_t{0}, taken.size(), 16, [&](size_t lo, size_t hi) {
         for (size_t i = lo; i < hi; ++i) outcome[i] = check(taken[i], scratch_[i]);
       });
+      lap(r.seconds_check);
       find_conflicts(taken, outcome);
       for (size_t i = 0; i < taken.size(); ++i)
         if (outcome[i] == kAccepted)
@@ -262,6 +271,7 @@ class TwoEnded {
           for (int e = 0; e < 2; ++e)
             if (opt_.check_intersections[e])
               for (int32_t x : scratch_[i].fan) insert(e, x / 3, grid_[e]);
+      lap(r.seconds_apply);
       dirty_.clear();
       again.clear();
       for (size_t i = 0; i < taken.size(); ++i) {
@@ -303,6 +313,7 @@ class TwoEnded {
       for (int32_t v : again)
         if (mark_[v] != tick_) mark_[v] = tick_, open.push_back(v);
       push(open, true);
+      lap(r.seconds_requeue);
     }
   }
 

@@ -15,7 +15,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(OverlayReport, vertices, faces, source_vertic
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TwoEndedReport, vertices_before, vertices, faces, collapses, refused_link,
                                    refused_sphere, refused_shape, refused_fold, refused_error,
                                    refused_intersection, passes, retries, max_error_source,
-                                   max_error_target, seconds)
+                                   max_error_target, seconds, seconds_choose, seconds_check, seconds_apply,
+                                   seconds_requeue, seconds_grids)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(MetameshReport, vertices, faces, source_vertices, target_vertices, red_splits,
                                    green_splits, refused_splits, walked_points, depth, faces_over, error_rounds,
                                    error_splits, faces_over_tolerance, max_face_error, seconds_locate,
