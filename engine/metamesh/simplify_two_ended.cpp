@@ -12,8 +12,9 @@
 // checked and applied side by side (TBB) with the same result in any order: the parallel path equals the
 // serial loop bitwise. Their new faces may still meet each other: each accepted candidate is tested
 // against the earlier ones side by side, and a short loop in pass order then refuses those that meet an
-// earlier one that stays, as applying them one by one would. A refused direction stays refused until a collapse changes its neighbourhood (the
-// 2-ring of the kept vertex); the run ends when no open candidate is left.
+// earlier one that stays, as applying them one by one would. A refused direction stays refused until a
+// collapse changes its neighbourhood (the 2-ring of the kept vertex); the run ends when no open candidate
+// is left.
 //
 // Removed vertices are kept as points attached to faces (point lists per face), with the midpoints of the
 // overlay edges along which an input bends: a collapse u -> v re-attaches the points of u's old star,
@@ -759,8 +760,9 @@ class TwoEnded {
       for (size_t q = 0; q < n; ++q)
         for (size_t r = q + 1; r < n && fan_lo_[sweep_[r]][0] <= fan_hi_[sweep_[q]][0]; ++r) {
           const int32_t a = sweep_[q], b = sweep_[r];
-          if ((fan_lo_[a].array() > fan_hi_[b].array()).any() || (fan_lo_[b].array() > fan_hi_[a].array()).any()) continue;
-          pairs_.push_back(a < b ? std::pair{b, a} : std::pair{a, b});
+          const bool apart =
+              (fan_lo_[a].array() > fan_hi_[b].array()).any() || (fan_lo_[b].array() > fan_hi_[a].array()).any();
+          if (!apart) pairs_.push_back(a < b ? std::pair{b, a} : std::pair{a, b});
         }
       std::sort(pairs_.begin(), pairs_.end());
       groups_.clear();  // where each later candidate's pairs start
