@@ -19,8 +19,8 @@ class FaceGrid {
  public:
   FaceGrid() : cells_(kMinCells) {}
 
-  // Empties the grid and sets its cell size. Only the cells in use are reset: a grid cleared for every
-  // pass (few entries each time) does not pay for the size of its largest use.
+  // Empties the grid and sets its cell size. Only the cells in use are reset: the table keeps the size of
+  // its largest use, and a smaller build after it does not fill all of it again.
   void clear(double cell) {
     inv_ = 1.0 / cell;
     for (uint32_t i : used_) cells_[i] = Cell{};
