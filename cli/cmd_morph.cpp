@@ -9,7 +9,7 @@ namespace mm::cli {
 namespace {
 
 struct MorphArgs {
-  std::string source, target, features, out, topology = "metamesh", interpolation = "pose",
+  std::string source, target, features, out, topology = "metamesh", interpolation = "rigid",
                                               frame_precision = "single", glb_compression = "none";
   int32_t frames = 30;
   MorphOptions opt;
@@ -60,8 +60,8 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
       ->capture_default_str();
   sub.add_flag("--no-glb", [&a](int64_t) { a.opt.glb.enabled = false; }, "do not write DIR/morph.glb");
   sub.add_option("--glb-keys", a.opt.glb.keys,
-                 "key frames of the glb for the pose interpolation (K - 1 morph targets, t = 0 and 1 included); "
-                 "0: the fewest of 2, 3, 5, 9, ... 65 within --glb-key-error")
+                 "key frames of the glb for the rigid and pose interpolations (K - 1 morph targets, t = 0 and 1 "
+                 "included); 0: the fewest of 2, 3, 5, 9, ... 65 within --glb-key-error")
       ->check(CLI::Range(0, 256) & !CLI::IsMember({1}))
       ->capture_default_str();
   sub.add_option("--glb-key-error", a.opt.glb.key_error,

@@ -1,6 +1,7 @@
 // The as-rigid-as-possible interpolation (engine/morph/rigid_path.hpp): ends reproduced, a rigid motion
 // interpolated as that motion, a 180-degree twist turning one way, a bent bar keeping its volume where eq.
-// (7) loses it, slivers survived, serial = parallel, the same bits for any thread count.
+// (7) loses it, slivers survived, sheared faces unfolded, serial = parallel, the same bits for any thread
+// count.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -210,4 +211,38 @@ TEST(RigidPath, FramesAreTheSameBitsOnOneTwoAndAllThreads) {
   const auto one = run(1), two = run(2), all = run(0);
   EXPECT_EQ(one, two);
   EXPECT_EQ(one, all);
+}
+
+// A sphere turned by 90 degrees whose rings about an axis are also swirled back and forth by up to
+// 0.6 radians, ten edge lengths a wave (the way a correspondence between two different shapes shears
+// faces): the faces between the rings are sheared, and their own polar rotations turn in their planes
+// away from their neighbours'. The rotations of the mean gradients keep every middle frame unfolded;
+// each face's own rotation (rings = 0) folds some, which shows that the test bites.
+TEST(RigidPath, FacesShearedInTheirOwnPlanesDoNotFoldTheMiddleFrames) {
+  const TriMesh a = make_icosphere(4);
+  const double edge = (a.V[a.F[0][0]] - a.V[a.F[0][1]]).norm();
+  const Eigen::AngleAxisd turn(std::numbers::pi / 2, Vec3(0.3, 1.0, 0.2).normalized());
+  const Vec3 c = Vec3(0.2, 0.3, 1.0).normalized();
+  std::vector<Vec3> b;
+  for (const Vec3& p : a.V) {
+    const double d = std::acos(std::clamp(p.normalized().dot(c), -1.0, 1.0));
+    b.push_back(turn * (Eigen::AngleAxisd(0.6 * std::sin(2 * std::numbers::pi * d / (10 * edge)), c) * p));
+  }
+  ASSERT_EQ(count_folded_edges(b, a.F, kParallel), 0);
+  // Folded edges and self-intersecting pairs, summed over the middle frames.
+  auto middle_defects = [&](const RigidOptions& opt) {
+    const RigidPath path(a.V, b, a.F, kParallel, opt);
+    std::vector<std::vector<Vec3>> X;
+    path.frames(kNine, X);
+    std::pair<int64_t, int64_t> sum{0, 0};
+    for (size_t k = 1; k + 1 < kNine.size(); ++k) {
+      sum.first += count_folded_edges(X[k], a.F, kParallel);
+      sum.second += count_self_intersections(X[k], a.F, kParallel);
+    }
+    return sum;
+  };
+  EXPECT_EQ(middle_defects(RigidOptions{}), std::make_pair(int64_t{0}, int64_t{0}));
+  RigidOptions own;
+  own.rings = 0;
+  EXPECT_GT(middle_defects(own).first, 0);
 }

@@ -36,7 +36,7 @@ struct MorphOptions {
   // the double text). meta_*.obj and sphere_*.obj are always written in full double precision.
   Precision frame_precision = Precision::Single;
   Topology topology = Topology::Metamesh;
-  Interpolation interpolation = Interpolation::Pose;
+  Interpolation interpolation = Interpolation::Rigid;
   SphereOptions sphere;
   WarpOptions warp;
   // Sweeps of area-target relaxation of each warped embedding whose warp went vertex by vertex or held

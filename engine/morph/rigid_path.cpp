@@ -44,28 +44,72 @@ FaceWeights face_weights(const Vec3 p[3], const Vec3 q[3], double max_cot, doubl
   return s;
 }
 
-// The rotation of the polar decomposition of J, the map from the t = 0 triangle p to the t = 1 triangle
-// q with the normals n / sqrt|n| (so det J > 0), by Newton's iteration with determinant scaling
-// (Higham 1986): X <- (g X + X^-T / g) / 2, g = det(X)^(-1/3). The identity if J does not exist.
-Eigen::AngleAxisd face_rotation(const Vec3 p[3], const Vec3 q[3]) {
+// J, the map from the t = 0 triangle p to the t = 1 triangle q with the normals n / sqrt|n| (so det J > 0);
+// zero if an end has no area.
+Mat3 face_gradient(const Vec3 p[3], const Vec3 q[3]) {
   const Vec3 n0 = (p[1] - p[0]).cross(p[2] - p[0]), n1 = (q[1] - q[0]).cross(q[2] - q[0]);
   const double a0 = n0.norm(), a1 = n1.norm();
-  const Eigen::AngleAxisd none(0.0, Vec3::UnitX());
-  if (!(a0 > 0.0 && a1 > 0.0)) return none;
+  if (!(a0 > 0.0 && a1 > 0.0)) return Mat3::Zero();
   Mat3 P, Q;
   P << p[1] - p[0], p[2] - p[0], n0 / std::sqrt(a0);
   Q << q[1] - q[0], q[2] - q[0], n1 / std::sqrt(a1);
-  Mat3 X = Q * P.inverse();
+  const Mat3 J = Q * P.inverse();
+  return J.allFinite() ? J : Mat3::Zero();
+}
+
+// The rotation of the polar decomposition of X, by Newton's iteration with determinant scaling (Higham
+// 1986): X <- (g X + X^-T / g) / 2, g = det(X)^(-1/3). Fails (false) unless det X > 0.
+bool polar_rotation(Mat3 X, Eigen::AngleAxisd& r) {
   for (int it = 0; it < 100; ++it) {
     const double d = X.determinant();
-    if (!(d > 0.0) || !std::isfinite(d)) return none;
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
     const double g = 1.0 / std::cbrt(d);
     const Mat3 next = 0.5 * (g * X + X.inverse().transpose() / g);
     const double change = (next - X).cwiseAbs().maxCoeff();
     X = next;
     if (change < 1e-15) break;
   }
-  return X.allFinite() ? Eigen::AngleAxisd(Eigen::Quaterniond(X).normalized()) : none;
+  if (!X.allFinite()) return false;
+  r = Eigen::AngleAxisd(Eigen::Quaterniond(X).normalized());
+  return true;
+}
+
+// Every face's rotation (header, step 2): the polar rotation of the weighted mean of the gradients J
+// around it, `rings` times spread from faces to their vertices and back; the face's own polar rotation
+// where the mean has no positive determinant, the identity where J has none either.
+void face_rotations(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F,
+                    const std::vector<double>& weight, int rings, const Exec& exec, std::vector<double>& angle,
+                    std::vector<Vec3>& axis) {
+  const int32_t m = static_cast<int32_t>(F.size());
+  auto gradient = [&](int32_t f) {
+    const Tri& t = F[f];
+    const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};
+    return face_gradient(p, q);
+  };
+  std::vector<Mat3> G(m), M(rings > 0 ? P0.size() : 0);
+  mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
+    for (int32_t f = lo; f < hi; ++f) G[f] = weight[f] * gradient(f);
+  });
+  for (int r = 0; r < rings; ++r) {
+    std::fill(M.begin(), M.end(), Mat3::Zero());
+    for (int32_t f = 0; f < m; ++f)
+      for (int32_t v : F[f]) M[v] += G[f];
+    mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
+      for (int32_t f = lo; f < hi; ++f) {
+        G[f] = M[F[f][0]] + M[F[f][1]] + M[F[f][2]];
+        const double s = G[f].norm();
+        if (s > 0.0) G[f] /= s;
+      }
+    });
+  }
+  mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
+    for (int32_t f = lo; f < hi; ++f) {
+      Eigen::AngleAxisd rot(0.0, Vec3::UnitX());
+      if (!polar_rotation(G[f], rot)) polar_rotation(gradient(f), rot);
+      angle[f] = rot.angle();
+      axis[f] = rot.axis();
+    }
+  });
 }
 
 // The rotation vector angle * axis of every face moved to its branch (angle + 2 pi k) nearest the one of
@@ -244,15 +288,7 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
         report_.factor_seconds = tf.seconds();
       },
       [&] {
-        mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
-          for (int32_t f = lo; f < hi; ++f) {
-            const Tri& t = F[f];
-            const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};
-            const Eigen::AngleAxisd r = face_rotation(p, q);
-            angle[f] = r.angle();
-            axis[f] = r.axis();
-          }
-        });
+        face_rotations(P0, P1, F, weight, opt.rings, exec, angle, axis);
         report_.unwound_faces = unwind_rotations(he, capped, weight, angle, axis);
       });
   report_.factor_nonzeros = chol_->nonzeros();

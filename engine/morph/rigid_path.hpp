@@ -6,7 +6,16 @@
 // Set-up, once:
 // 1. Gradients. Per face, the 3x3 map J from its t = 0 triangle to its t = 1 triangle: the two edges and
 //    the normal scaled to n / sqrt|n| (so J stretches the normal by the square root of the area ratio).
-// 2. Split. The polar decomposition J = R S (R a rotation, S symmetric), by SVD.
+// 2. Rotations. Each face's R is the rotation of the polar decomposition (Newton's iteration, Higham
+//    1986) of the weighted mean of the gradients J around it: the face's own w_f J, spread `rings` times
+//    from faces to their vertices and back. The rest of J, S = R^T J, is interpolated linearly, so
+//    t = 1 still gives J. Why not each face's own polar rotation, J = R S with S symmetric: between two
+//    different shapes most faces are sheared, not turned, and a triangle sheared into a differently
+//    shaped one has a polar rotation tens of degrees off its neighbours' in its own plane. Turning each
+//    face its own way makes targets that no surface fits, and the fit folds there (on homer -> armadillo
+//    the faces turned by 80 degrees or more against the whole shape's rotation are 78% of the folded ones
+//    and 33% of all). The mean over a few rings keeps what the region does and leaves the shear to the
+//    linear part. Where the mean has no positive determinant the face's own polar rotation is taken.
 // 3. Rotation branches. R = exp(theta a) is taken as (theta + 2 pi k) a, k chosen so that each face's
 //    rotation vector is the nearest to that of the face it is reached from, on a breadth-first walk over
 //    edge-adjacent faces from the face of largest weight that enters capped faces (below) last. No face
@@ -14,7 +23,7 @@
 // 4. The Poisson matrix. L = sum_f w_f grad(phi_i) . grad(phi_j) over the t = 0 mesh (the cotangent
 //    Laplacian with face weights w_f), plus eps times the graph Laplacian, vertex 0 pinned; factored once
 //    (engine/morph/sparse_cholesky.hpp).
-// A frame at time t: T_f(t) = exp(t theta a) ((1 - t) I + t S) per face; the positions are the
+// A frame at time t: T_f(t) = exp(t theta a) ((1 - t) I + t S) per face, S = R^T J; the positions are the
 // least-squares fit of their gradients to T_f(t), weighted by w_f: L X = sum_f w_f T_f(t) grad(phi_i),
 // plus the eps edge term aimed at the straight-line edges (1 - t) e(0) + t e(1). Both terms vanish at
 // t = 0 and t = 1 on the two ends, which the solve therefore reproduces up to rounding. The fit fixes the
@@ -41,6 +50,7 @@ namespace mm {
 struct RigidOptions {
   double max_cot = 100.0;  // c: faces whose largest |cot| exceeds c are weighted down (see above)
   double eps = 1e-6;       // weight of the straight-line edge term (a well-shaped face gives ~0.3 per edge)
+  int rings = 4;           // a face's rotation is that of the mean gradient over this many rings (see above)
 };
 
 struct RigidReport {

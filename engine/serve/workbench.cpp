@@ -230,7 +230,7 @@ std::string Workbench::start_job(const nlohmann::json& request) {
   opt.keep_unwarped = true;
   try {
     opt.frames = request.value("frames", 30);
-    opt.interpolation = parse_interpolation(request.value("interpolation", std::string("pose")));
+    opt.interpolation = parse_interpolation(request.value("interpolation", std::string("rigid")));
     opt.topology = parse_topology(request.value("topology", std::string("metamesh")));
     opt.glb.keys = request.value("glb_keys", opt.glb.keys);
   } catch (const nlohmann::json::exception& e) {
