@@ -1,5 +1,6 @@
 // The whole morph (paper Fig. 1, sections 3.1-3.6, output folder included) on the three shared pairs and
-// their reverses, serial reference path vs parallel: wall time, with the report's per-stage seconds and
+// their reverses, serial reference path vs parallel, and the parallel path without the simplification of
+// each input on its sphere (--presimplify 0): wall time, with the report's per-stage seconds and
 // accuracy as counters. Skips without the shared models; --quick (MM_BENCH_QUICK=1, as CI runs it) runs
 // spot -> cow only, as the six pairs take about three minutes.
 #include <benchmark/benchmark.h>
@@ -18,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bool serial) {
+void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bool serial, double presimplify) {
   const char* quick = std::getenv("MM_BENCH_QUICK");
   if (quick && std::string(quick) == "1" && (pair != "spot-cow" || reverse)) return state.SkipWithError("skipped in --quick");
   std::string source, target;
@@ -29,6 +30,7 @@ void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bo
   }
   MorphOptions opt;
   opt.features = features;
+  if (presimplify >= 0) opt.presimplify = presimplify;
   const fs::path out = fs::temp_directory_path() / ("mm-bench-morph-" + pair);
   nlohmann::json rep;
   for (auto _ : state) {
@@ -44,10 +46,13 @@ void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bo
 
 }  // namespace
 
+// (presimplify -1: the default)
 #define MM_PAIR(name, pair, reverse)                                                                 \
-  BENCHMARK_CAPTURE(BM_Morph, name##_serial, std::string(pair), reverse, true)                      \
+  BENCHMARK_CAPTURE(BM_Morph, name##_serial, std::string(pair), reverse, true, -1.0)                \
       ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();                                 \
-  BENCHMARK_CAPTURE(BM_Morph, name##_parallel, std::string(pair), reverse, false)                   \
+  BENCHMARK_CAPTURE(BM_Morph, name##_parallel, std::string(pair), reverse, false, -1.0)             \
+      ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();                                 \
+  BENCHMARK_CAPTURE(BM_Morph, name##_parallel_presimplify0, std::string(pair), reverse, false, 0.0) \
       ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime()
 
 MM_PAIR(armadillo_homer, "armadillo-homer", false);

@@ -28,6 +28,11 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
                  "end, as a fraction of that end's bounding-box diagonal")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  sub.add_option("--presimplify", a.opt.presimplify,
+                 "metamesh: simplify each input on its sphere to this share of --tolerance before the overlay "
+                 "(its removed vertices stay within --tolerance all the same; 0: overlay the inputs as they are)")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
   sub.add_option("--memory-limit", a.opt.memory_limit_gb,
                  "metamesh: refuse, before the work, inputs whose morph would need more memory than this "
                  "(GB, estimated from their sizes; 0: no limit)")

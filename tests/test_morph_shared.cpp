@@ -54,9 +54,12 @@ void check_pair(const std::string& pair, bool reverse) {
   EXPECT_LE(h0, 0.005);
   EXPECT_LE(h1, 0.005);
   EXPECT_LE(c.start.V.size(), 1.2 * static_cast<double>(src.V.size() + tgt.V.size()));
-  // The memory limit's estimate of the overlay (before the work) within 25% of the overlay built.
+  // The memory limit's estimate of the overlay (from the sizes of the inputs it overlays: the inputs
+  // simplified on their spheres) within 25% of the overlay built.
   const double overlay = c.metamesh_report["overlay"]["vertices"].get<double>();
-  const TwoEndedEstimate e = estimate_two_ended(src.num_vertices(), src.num_faces(), tgt.num_vertices(), tgt.num_faces());
+  const nlohmann::json& pre = c.metamesh_report["presimplification"];
+  const TwoEndedEstimate e = estimate_two_ended(pre["source"]["vertices"], pre["source"]["faces"],
+                                                pre["target"]["vertices"], pre["target"]["faces"]);
   EXPECT_NEAR(static_cast<double>(e.overlay_vertices) / overlay, 1.0, 0.25) << "overlay " << overlay;
   const Exec exec;
   for (const auto& [input, morph] : {std::pair{&src, &c.start.V}, std::pair{&tgt, &c.end}}) {

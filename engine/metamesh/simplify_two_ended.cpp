@@ -35,6 +35,7 @@
 #include "engine/core/timer.hpp"
 #include "engine/metamesh/face_grid.hpp"
 #include "engine/simplify/quadric.hpp"
+#include "kernels/locate.hpp"
 #include "kernels/predicates.hpp"
 #include "kernels/tri_tri.hpp"
 
@@ -88,7 +89,9 @@ struct Scratch {
 
 class TwoEnded {
  public:
-  TwoEnded(const Overlay& o, const TwoEndedOptions& opt, const Exec& exec) : opt_(opt), exec_(exec) {
+  TwoEnded(const Overlay& o, const TwoEndedOptions& opt, const Exec& exec)
+      : opt_(opt), exec_(exec), ends_(opt.one_ended ? 1 : 2) {
+    for (int e = 0; e < 2; ++e) check_[e] = e < ends_ && opt.check_intersections[e];
     const int32_t n = static_cast<int32_t>(o.S.size());
     order_ = spatial_order(o.S, std::vector<uint8_t>(n, 1));
     std::vector<int32_t> inv(n);
@@ -99,9 +102,10 @@ class TwoEnded {
       const std::vector<Vec3>& P = e ? o.target_pos : o.source_pos;
       Vec3 lo = P[0], hi = P[0];
       for (const Vec3& p : P) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-      const double diag = std::max((hi - lo).norm(), 1e-300);
+      centre_[e] = 0.5 * (lo + hi);
+      diag_[e] = std::max((hi - lo).norm(), 1e-300);
       P_[e].resize(n);
-      for (int32_t i = 0; i < n; ++i) P_[e][i] = (P[order_[i]] - 0.5 * (lo + hi)) / diag;
+      for (int32_t i = 0; i < n; ++i) P_[e][i] = (P[order_[i]] - centre_[e]) / diag_[e];
     }
     // Faces ordered by their smallest (Morton-ordered) corner, so that a star's faces are close in memory.
     {
@@ -124,7 +128,7 @@ class TwoEnded {
 
     // Quadrics per vertex (its faces' area-weighted planes), at both ends; then every halfedge's cost.
     double area[2] = {0, 0};
-    for (int e = 0; e < 2; ++e) {
+    for (int e = 0; e < ends_; ++e) {
       for (const Tri& t : F_) plane_quadric(P_[e][t[0]], P_[e][t[1]], P_[e][t[2]], area[e]);
       length_[e] = opt.length_weight * area[e] / static_cast<double>(F_.size());
       Q_[e].assign(n, Quadric{});
@@ -135,7 +139,7 @@ class TwoEnded {
         int32_t h = h0;
         do {
           double unused = 0;
-          for (int e = 0; e < 2; ++e) Q_[e][v].add(plane_quadric(P_[e][v], P_[e][to(h)], P_[e][to(next(h))], unused));
+          for (int e = 0; e < ends_; ++e) Q_[e][v].add(plane_quadric(P_[e][v], P_[e][to(h)], P_[e][to(next(h))], unused));
           h = ccw(h);
         } while (h != h0);
       }
@@ -158,7 +162,7 @@ class TwoEnded {
   void rebuild_grids(int64_t faces) {
     grid_faces_ = faces;
     for (int e = 0; e < 2; ++e) {
-      if (!opt_.check_intersections[e]) continue;
+      if (!check_[e]) continue;
       const double cell = mean_extent(e);
       const std::vector<Vec3>& P = P_[e];
       grid_[e].build(cell, static_cast<int32_t>(F_.size()), fdead_, [&](int32_t f, Vec3& lo, Vec3& hi) {
@@ -270,7 +274,7 @@ class TwoEnded {
       for (size_t i = 0; i < taken.size(); ++i)
         if (outcome[i] == kAccepted)
           for (int e = 0; e < 2; ++e)
-            if (opt_.check_intersections[e])
+            if (check_[e])
               for (int32_t x : scratch_[i].fan) insert(e, x / 3, grid_[e]);
       lap(r.seconds_apply);
       dirty_.clear();
@@ -423,7 +427,7 @@ class TwoEnded {
       for (int32_t h = lo; h < hi; ++h) {
         if (h > twin_[h]) continue;
         bool flat = true;
-        for (int e = 0; e < 2 && flat; ++e)
+        for (int e = 0; e < ends_ && flat; ++e)
           flat = face_shape(e, h / 3) >= kTrustedShape && face_shape(e, twin_[h] / 3) >= kTrustedShape &&
                  unit_dot(normal(e, h / 3, -1, -1), normal(e, twin_[h] / 3, -1, -1)) > 1 - 1e-9;
         bent[h] = !flat;
@@ -434,6 +438,18 @@ class TwoEnded {
       const int32_t x = from(h), y = to(h);
       all.push_back(Point{snap_to_sphere(S_[x] + S_[y]), {0.5 * (P_[0][x] + P_[0][y]), 0.5 * (P_[1][x] + P_[1][y])}});
       face.push_back(h / 3);
+    }
+    if (!opt_.points.empty()) {  // the caller's points, attached to the face holding them on the sphere
+      const SphereLocator locator(S_, F_);
+      std::vector<Vec3> q(opt_.points.size());
+      for (size_t i = 0; i < q.size(); ++i) q[i] = opt_.points[i].s;
+      std::vector<Location> at;
+      locate(locator, q, at, exec_);
+      for (size_t i = 0; i < q.size(); ++i) {
+        const TwoEndedPoint& x = opt_.points[i];
+        all.push_back(Point{x.s, {(x.p[0] - centre_[0]) / diag_[0], (x.p[1] - centre_[1]) / diag_[1]}});
+        face.push_back(at[i].face);
+      }
     }
     std::vector<Vec3> where(all.size());
     for (size_t i = 0; i < all.size(); ++i) where[i] = all[i].s;
@@ -459,7 +475,7 @@ class TwoEnded {
     const int32_t u = from(h), v = to(h);
     if (pinned_[u]) return kNoEntry;
     double c = 0;
-    for (int e = 0; e < 2; ++e) {
+    for (int e = 0; e < ends_; ++e) {
       Quadric q = Q_[e][u];
       q.add(Q_[e][v]);
       c += q.eval(P_[e][v]) + length_[e] * (P_[e][u] - P_[e][v]).squaredNorm();
@@ -541,7 +557,7 @@ class TwoEnded {
     for (int32_t i = 0, x = ccw(h); i < j; ++i, x = ccw(x)) s.fan.push_back(x);
     for (int32_t x : s.fan)
       if (orient_sphere(S_[v], S_[to(x)], S_[to(next(x))]) <= 0) return kSphere;
-    for (int e = 0; e < 2; ++e) {
+    for (int e = 0; e < ends_; ++e) {
       auto fold_ok = [&](const Vec3& n1, const Vec3& n2, auto&& old) {
         // (1e-6 of slack: along a straight crease the new dihedral is the old one, up to rounding)
         return dot_at_least(n1, n2, opt_.fold_dot) || unit_dot(n1, n2) >= std::min(opt_.fold_dot, old() - 1e-6);
@@ -583,7 +599,7 @@ class TwoEnded {
     const double tol2 = opt_.tolerance * opt_.tolerance;
     s.spoke.resize(j + 1);
     for (int32_t i = 0; i <= j; ++i) s.spoke[i] = S_[v].cross(S_[i < j ? to(s.fan[i]) : to(next(s.fan[j - 1]))]);
-    for (int e = 0; e < 2; ++e) {
+    for (int e = 0; e < ends_; ++e) {
       s.plane[e].resize(j);
       s.side[e].resize(3 * j);
       for (int32_t i = 0; i < j; ++i) {
@@ -605,7 +621,7 @@ class TwoEnded {
       }
       if (face < 0) face = best_wedge(pt.s, s.spoke);  // rounding at a spoke
       const int32_t a = to(s.fan[face]), b = to(next(s.fan[face]));
-      for (int e = 0; e < 2; ++e) {
+      for (int e = 0; e < ends_; ++e) {
         // The plane distance, which is the triangle distance when the point projects inside.
         const Vec3 &p0 = P_[e][v], &p1 = P_[e][a], &p2 = P_[e][b], &x = pt.p[e];
         const double d = s.plane[e][face].dot(x - p0);
@@ -700,14 +716,14 @@ class TwoEnded {
   // from the grids (one per end; the fan itself only at an end left out of check_intersections).
   bool intersection_free(int32_t h, Scratch& s) const {
     const int32_t u = from(h), j = static_cast<int32_t>(s.fan.size());
-    for (int e = 0; e < 2; ++e) {
+    for (int e = 0; e < ends_; ++e) {
       const Vec3* P = P_[e].data();
       Vec3 lo, hi;
       if (!fan_faces(h, s, P, lo, hi)) return false;
       for (int32_t i = 0; i < j; ++i)
         for (int32_t k = i + 2; k < j; ++k)
           if (faces_intersect(P, s.fresh[i], s.fresh[k])) return false;
-      if (!opt_.check_intersections[e]) continue;
+      if (!check_[e]) continue;
       // Each face once: a per-thread stamp per face slot (faces are never added).
       thread_local std::vector<uint32_t> seen;
       thread_local uint32_t stamp = 0;
@@ -739,7 +755,7 @@ class TwoEnded {
     }
     const size_t n = accepted_.size();
     for (int e = 0; e < 2; ++e) {
-      if (!opt_.check_intersections[e]) continue;
+      if (!check_[e]) continue;
       const std::vector<Vec3>& P = P_[e];
       fan_lo_.resize(n), fan_hi_.resize(n);
       mm::for_range(exec_, size_t{0}, n, 256, [&](size_t lo, size_t hi) {
@@ -812,7 +828,7 @@ class TwoEnded {
     fdead_[h / 3] = fdead_[g / 3] = 1;
     for (int32_t d : {h, next(h), prev(h), g, next(g), prev(g)}) cost_[d] = kNoEntry;
     queued_[u] = kNoKey;
-    for (int e = 0; e < 2; ++e) Q_[e][v].add(Q_[e][u]);
+    for (int e = 0; e < ends_; ++e) Q_[e][v].add(Q_[e][u]);
   }
 
   struct Point {
@@ -821,6 +837,10 @@ class TwoEnded {
 
   const TwoEndedOptions& opt_;
   const Exec& exec_;
+  const int ends_;                   // the ends checked: 1 when one_ended
+  bool check_[2] = {false, false};   // the exact intersection check, per end
+  Vec3 centre_[2];                   // each end's bounding-box centre and diagonal: P_ = (p - centre) / diag
+  double diag_[2] = {1.0, 1.0};
   std::vector<int32_t> order_;  // internal vertex -> overlay vertex
   std::vector<Vec3> S_, P_[2];  // sphere; both ends, centred and divided by their bbox diagonal
   std::vector<Quadric> Q_[2];

@@ -15,10 +15,11 @@
 //   - at t = 0 or t = 1 a new face meets another face other than at a shared vertex or edge (exact,
 //     CGAL's rule; kernels/tri_tri.hpp), so the morph mesh intersects itself only where an input does
 //     (at the ends in check_intersections: the caller may leave an end out and verify it afterwards);
-//   - at t = 0 or t = 1 an overlay vertex removed so far lies farther than tolerance x (that end's bbox
-//     diagonal) from the face that now covers it on the sphere. Every removed vertex stays attached to
-//     the face whose spherical triangle holds it, so this bounds the distance from every input vertex
-//     and every edge crossing to the morph mesh at both ends.
+//   - at t = 0 or t = 1 an overlay vertex removed so far, or one of the caller's points (the input
+//     vertices that simplify_on_sphere removed before the overlay), lies farther than tolerance x (that
+//     end's bbox diagonal) from the face that now covers it on the sphere. Every removed vertex and point
+//     stays attached to the face whose spherical triangle holds it, so this bounds the distance from
+//     every input vertex and every edge crossing to the morph mesh at both ends.
 // Invariant: closed, 2-manifold, genus 0, valid spherical embedding; deterministic (one sequential
 // collapse order; the parallel path only computes the initial costs, with the same result).
 #pragma once
@@ -30,6 +31,12 @@
 
 namespace mm {
 
+// A point to keep within the tolerance at both ends, like the overlay's vertices: its sphere position and
+// its positions at the source and the target end (an input vertex that an earlier simplification removed).
+struct TwoEndedPoint {
+  Vec3 s, p[2];
+};
+
 struct TwoEndedOptions {
   double tolerance = 0.002;     // relative to each end's bounding-box diagonal
   double length_weight = 0.01;  // x mean face area x squared edge length, per end (units of the diagonal)
@@ -38,6 +45,10 @@ struct TwoEndedOptions {
   int32_t rounds = 2;           // retries of every refused candidate once none is left
   bool check_intersections[2] = {true, true};  // the exact intersection check, per end (source, target)
   std::vector<int32_t> pinned;  // vertices never removed
+  // Both ends are one surface (target_pos equal to source_pos): everything is checked at the source end
+  // only (simplify_on_sphere).
+  bool one_ended = false;
+  std::vector<TwoEndedPoint> points;  // kept within the tolerance too, attached where the sphere holds them
 };
 
 struct TwoEndedReport {

@@ -13,6 +13,7 @@
 #include "engine/io/mesh_io.hpp"
 #include "engine/morph/defects_report.hpp"
 #include "engine/metamesh/overlay.hpp"
+#include "engine/metamesh/simplify_on_sphere.hpp"
 #include "engine/morph/metamesh_json.hpp"
 #include "engine/morph/pose_path.hpp"
 #include "engine/morph/staging_dir.hpp"
@@ -86,22 +87,33 @@ nlohmann::json side_json(const Side& s) {
           {"sphere", s.sphere.report.to_json()}};
 }
 
-// The default morph mesh holds the whole overlay of both inputs: refuse a pair it would not fit, before
-// the work (an input error: those inputs, these options).
-void check_memory(const Side& src, const Side& tgt, double limit_gb) {
-  const TwoEndedEstimate e = estimate_two_ended(src.in.mesh.num_vertices(), src.in.mesh.num_faces(),
-                                                tgt.in.mesh.num_vertices(), tgt.in.mesh.num_faces());
+// The default morph mesh holds the whole overlay of its two inputs: refuse a pair it would not fit (an
+// input error: those inputs, these options). It is checked before the work on the inputs' sizes, and
+// again, with --presimplify, on the sizes of the simplified inputs that are overlaid (nothing is written
+// yet either way). simplify_on_sphere holds its input as an overlay of itself, the size of the input.
+void check_memory(const Side& src, const Side& tgt, int64_t vs, int64_t fs, int64_t vt, int64_t ft, bool simplified,
+                  double limit_gb) {
+  const TwoEndedEstimate e = estimate_two_ended(vs, fs, vt, ft);
   if (limit_gb <= 0 || e.bytes <= limit_gb * 1e9) return;
   std::vector<char> msg(512 + src.path.size() + tgt.path.size());  // room for both paths, whatever they are
   std::snprintf(msg.data(), msg.size(),
                 "%s -> %s: the default morph mesh (--topology metamesh) would need about %.1f GB for these "
-                "inputs (%lld + %lld vertices, an overlay of about %.1fM vertices), over --memory-limit %g GB: "
+                "inputs (%s%lld + %lld vertices, an overlay of about %.1fM vertices), over --memory-limit %g GB: "
                 "simplify the inputs (metamorph simplify --vertices N), use --topology pseudo (less memory, "
                 "but its faces fold at the source end), or raise --memory-limit",
-                src.path.c_str(), tgt.path.c_str(), e.bytes / 1e9, static_cast<long long>(src.in.mesh.num_vertices()),
-                static_cast<long long>(tgt.in.mesh.num_vertices()), static_cast<double>(e.overlay_vertices) / 1e6,
+                src.path.c_str(), tgt.path.c_str(), e.bytes / 1e9, simplified ? "simplified on their spheres to " : "",
+                static_cast<long long>(vs), static_cast<long long>(vt), static_cast<double>(e.overlay_vertices) / 1e6,
                 limit_gb);
   throw InputError(msg.data());
+}
+
+void check_memory(const Side& src, const Side& tgt, double presimplify, double limit_gb) {
+  const int64_t vs = src.in.mesh.num_vertices(), vt = tgt.in.mesh.num_vertices();
+  if (presimplify > 0) {  // the two inputs simplified side by side, then an overlay of at most their size
+    const double bytes = 2200.0 * static_cast<double>(vs + vt);
+    if (limit_gb <= 0 || bytes <= limit_gb * 1e9) return;
+  }
+  check_memory(src, tgt, vs, src.in.mesh.num_faces(), vt, tgt.in.mesh.num_faces(), false, limit_gb);
 }
 
 // The two-ended simplification of the overlay (engine/metamesh/simplify_two_ended.hpp). Its exact
@@ -130,6 +142,13 @@ nlohmann::json simplify_overlay(Overlay& o, const TriMesh& source, const TriMesh
     }
     o = whole;
   }
+}
+
+// The feature points' vertices on one side (0: source, 1: target).
+std::vector<int32_t> feature_vertices(const std::vector<FeaturePair>& pairs, int side) {
+  std::vector<int32_t> v;
+  for (const FeaturePair& p : pairs) v.push_back(side ? p.target : p.source);
+  return v;
 }
 
 }  // namespace
@@ -172,7 +191,7 @@ MorphComputation compute_in_arena(const std::string& source, const std::string& 
   auto both = [&](auto&& f) { mm::parallel_invoke(exec, [&] { f(src); }, [&] { f(tgt); }); };
   both(load);
   c.t_read = t.seconds();
-  if (opt.topology == Topology::Metamesh) check_memory(src, tgt, opt.memory_limit_gb);
+  if (opt.topology == Topology::Metamesh) check_memory(src, tgt, opt.presimplify, opt.memory_limit_gb);
 
   if (!opt.features.empty())
     c.pairs = read_features(opt.features, FeatureSide{"source", &src.in.mesh.V, &src.in.from_file},
@@ -209,12 +228,37 @@ MorphComputation compute_in_arena(const std::string& source, const std::string& 
   stage("metamesh");
   t.reset();
   if (opt.topology == Topology::Metamesh || opt.topology == Topology::Overlay) {
-    Overlay o = build_overlay(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, exec);
-    validate(o, exec);
-    c.metamesh_report = {{"overlay", o.report}};
-    if (opt.topology == Topology::Metamesh) {
-      c.metamesh_report["simplification"] = simplify_overlay(o, src.in.mesh, tgt.in.mesh, c.pairs, opt.two_ended, exec);
+    Overlay o;
+    if (opt.topology == Topology::Metamesh && opt.presimplify > 0) {
+      SphereSimplified simple[2];
+      const double tol = opt.presimplify * opt.two_ended.tolerance;
+      mm::parallel_invoke(
+          exec,
+          [&] { simple[0] = simplify_on_sphere(src.in.mesh, src.sphere.S, tol, feature_vertices(c.pairs, 0), exec); },
+          [&] { simple[1] = simplify_on_sphere(tgt.in.mesh, tgt.sphere.S, tol, feature_vertices(c.pairs, 1), exec); });
+      check_memory(src, tgt, simple[0].mesh.num_vertices(), simple[0].mesh.num_faces(), simple[1].mesh.num_vertices(),
+                   simple[1].mesh.num_faces(), true, opt.memory_limit_gb);
+      o = build_overlay(simple[0].mesh, simple[0].S, simple[1].mesh, simple[1].S, exec);
       validate(o, exec);
+      c.metamesh_report = {{"presimplification", {{"source", simple[0].report}, {"target", simple[1].report}}},
+                           {"overlay", o.report}};
+      // Every input vertex stays within the tolerance: those removed are carried as points.
+      TwoEndedOptions two = opt.two_ended;
+      two.points = removed_points(simple[0], src.in.mesh, src.sphere.S, simple[1], true, exec);
+      const std::vector<TwoEndedPoint> more = removed_points(simple[1], tgt.in.mesh, tgt.sphere.S, simple[0], false, exec);
+      two.points.insert(two.points.end(), more.begin(), more.end());
+      std::vector<FeaturePair> pairs = c.pairs;  // in the simplified inputs' numbering (features are kept)
+      for (FeaturePair& p : pairs) p.source = simple[0].kept[p.source], p.target = simple[1].kept[p.target];
+      c.metamesh_report["simplification"] = simplify_overlay(o, simple[0].mesh, simple[1].mesh, pairs, two, exec);
+      validate(o, exec);
+    } else {
+      o = build_overlay(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, exec);
+      validate(o, exec);
+      c.metamesh_report = {{"overlay", o.report}};
+      if (opt.topology == Topology::Metamesh) {
+        c.metamesh_report["simplification"] = simplify_overlay(o, src.in.mesh, tgt.in.mesh, c.pairs, opt.two_ended, exec);
+        validate(o, exec);
+      }
     }
     c.start.F = std::move(o.F);
     c.start.V = std::move(o.source_pos);

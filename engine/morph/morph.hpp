@@ -44,6 +44,9 @@ struct MorphOptions {
   int32_t warp_relax_sweeps = 10;
   MetameshOptions metamesh;    // --topology pseudo
   TwoEndedOptions two_ended;   // --topology metamesh (the feature points are pinned)
+  // --topology metamesh: each input is first simplified on its sphere to this share of
+  // two_ended.tolerance (engine/metamesh/simplify_on_sphere.hpp; 0: the inputs are overlaid as they are).
+  double presimplify = 0.5;
   // --topology metamesh refuses, before the sphere stage, inputs whose morph would need more memory than
   // this by estimate_two_ended (engine/metamesh/simplify_two_ended.hpp), in GB (0: no limit).
   double memory_limit_gb = 8.0;
