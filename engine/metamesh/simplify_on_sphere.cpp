@@ -7,8 +7,8 @@
 
 #include "engine/check/closest_point.hpp"
 #include "engine/core/error.hpp"
-#include "kernels/locate.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
+#include "kernels/locate.hpp"
 
 namespace mm {
 

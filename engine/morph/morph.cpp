@@ -151,6 +151,33 @@ std::vector<int32_t> feature_vertices(const std::vector<FeaturePair>& pairs, int
   return v;
 }
 
+// The default morph mesh from the inputs simplified on their spheres (MorphOptions::presimplify): their
+// overlay, simplified with every removed input vertex carried as a point, so that the tolerance still
+// bounds every input vertex.
+Overlay presimplified_morph_mesh(MorphComputation& c, const MorphOptions& opt, const Exec& exec) {
+  const Side &src = c.src, &tgt = c.tgt;
+  SphereSimplified simple[2];
+  const double tol = opt.presimplify * opt.two_ended.tolerance;
+  mm::parallel_invoke(
+      exec, [&] { simple[0] = simplify_on_sphere(src.in.mesh, src.sphere.S, tol, feature_vertices(c.pairs, 0), exec); },
+      [&] { simple[1] = simplify_on_sphere(tgt.in.mesh, tgt.sphere.S, tol, feature_vertices(c.pairs, 1), exec); });
+  check_memory(src, tgt, simple[0].mesh.num_vertices(), simple[0].mesh.num_faces(), simple[1].mesh.num_vertices(),
+               simple[1].mesh.num_faces(), true, opt.memory_limit_gb);
+  Overlay o = build_overlay(simple[0].mesh, simple[0].S, simple[1].mesh, simple[1].S, exec);
+  validate(o, exec);
+  c.metamesh_report = {{"presimplification", {{"source", simple[0].report}, {"target", simple[1].report}}},
+                       {"overlay", o.report}};
+  TwoEndedOptions two = opt.two_ended;
+  two.points = removed_points(simple[0], src.in.mesh, src.sphere.S, simple[1], true, exec);
+  const std::vector<TwoEndedPoint> more = removed_points(simple[1], tgt.in.mesh, tgt.sphere.S, simple[0], false, exec);
+  two.points.insert(two.points.end(), more.begin(), more.end());
+  std::vector<FeaturePair> pairs = c.pairs;  // in the simplified inputs' numbering (features are kept)
+  for (FeaturePair& p : pairs) p.source = simple[0].kept[p.source], p.target = simple[1].kept[p.target];
+  c.metamesh_report["simplification"] = simplify_overlay(o, simple[0].mesh, simple[1].mesh, pairs, two, exec);
+  validate(o, exec);
+  return o;
+}
+
 }  // namespace
 
 // The pose path of the morph: the PCA poses of both inputs, the feature points in input coordinates.
@@ -230,27 +257,7 @@ MorphComputation compute_in_arena(const std::string& source, const std::string& 
   if (opt.topology == Topology::Metamesh || opt.topology == Topology::Overlay) {
     Overlay o;
     if (opt.topology == Topology::Metamesh && opt.presimplify > 0) {
-      SphereSimplified simple[2];
-      const double tol = opt.presimplify * opt.two_ended.tolerance;
-      mm::parallel_invoke(
-          exec,
-          [&] { simple[0] = simplify_on_sphere(src.in.mesh, src.sphere.S, tol, feature_vertices(c.pairs, 0), exec); },
-          [&] { simple[1] = simplify_on_sphere(tgt.in.mesh, tgt.sphere.S, tol, feature_vertices(c.pairs, 1), exec); });
-      check_memory(src, tgt, simple[0].mesh.num_vertices(), simple[0].mesh.num_faces(), simple[1].mesh.num_vertices(),
-                   simple[1].mesh.num_faces(), true, opt.memory_limit_gb);
-      o = build_overlay(simple[0].mesh, simple[0].S, simple[1].mesh, simple[1].S, exec);
-      validate(o, exec);
-      c.metamesh_report = {{"presimplification", {{"source", simple[0].report}, {"target", simple[1].report}}},
-                           {"overlay", o.report}};
-      // Every input vertex stays within the tolerance: those removed are carried as points.
-      TwoEndedOptions two = opt.two_ended;
-      two.points = removed_points(simple[0], src.in.mesh, src.sphere.S, simple[1], true, exec);
-      const std::vector<TwoEndedPoint> more = removed_points(simple[1], tgt.in.mesh, tgt.sphere.S, simple[0], false, exec);
-      two.points.insert(two.points.end(), more.begin(), more.end());
-      std::vector<FeaturePair> pairs = c.pairs;  // in the simplified inputs' numbering (features are kept)
-      for (FeaturePair& p : pairs) p.source = simple[0].kept[p.source], p.target = simple[1].kept[p.target];
-      c.metamesh_report["simplification"] = simplify_overlay(o, simple[0].mesh, simple[1].mesh, pairs, two, exec);
-      validate(o, exec);
+      o = presimplified_morph_mesh(c, opt, exec);
     } else {
       o = build_overlay(src.in.mesh, src.sphere.S, tgt.in.mesh, tgt.sphere.S, exec);
       validate(o, exec);
