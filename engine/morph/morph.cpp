@@ -238,10 +238,8 @@ MorphComputation compute_in_arena(const std::string& source, const std::string& 
     const bool is_src = &s == &src;
     const MeshWarpReport& w = is_src ? c.warp.source : c.warp.target;
     if (w.vertex_steps == 0 && w.repaired_steps == 0) return;
-    std::vector<int32_t> pinned;
-    for (const FeaturePair& p : c.pairs) pinned.push_back(is_src ? p.source : p.target);
-    (is_src ? c.relax_moves_src : c.relax_moves_tgt) =
-        relax_pinned(s.sphere.S, s.in.mesh.V, s.in.mesh.F, pinned, opt.warp_relax_sweeps, exec);
+    (is_src ? c.relax_moves_src : c.relax_moves_tgt) = relax_pinned(
+        s.sphere.S, s.in.mesh.V, s.in.mesh.F, feature_vertices(c.pairs, is_src ? 0 : 1), opt.warp_relax_sweeps, exec);
   });
   c.t_warp = t.seconds();
   c.warped_src = validate_sphere_embedding(src.sphere.S, src.in.mesh.F, exec);
