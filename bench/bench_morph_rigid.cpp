@@ -81,6 +81,8 @@ void BM_Frames30(benchmark::State& state) {
   state.counters["peak_MB"] = static_cast<double>(u.ru_maxrss) / 1024.0;
   state.counters["t_setup_ms"] = 1e3 * report.setup_seconds;
   state.counters["t_factor_ms"] = 1e3 * report.factor_seconds;
+  state.counters["t_nodes_ms"] = 1e3 * report.node_seconds;
+  state.counters["nodes"] = report.nodes;
   state.counters["factor_nonzeros"] = static_cast<double>(report.factor_nonzeros);
 }
 

@@ -153,6 +153,56 @@ TEST(RigidPath, FramePathOnBothPathsGivesTheSameBits) {
   }
 }
 
+// The frames interpolated from the Chebyshev nodes against the least-squares solve at each frame's own t,
+// on a bent, sheared, stretched shape and on a bar twisted by 270 degrees (angles up to 1.5 pi).
+TEST(RigidPath, FramesFromTheNodesAreTheDirectSolvesWithin1e10OfTheDiagonal) {
+  const TriMesh capsule = make_irregular(make_shape("u-capsule", 10), 5), rod = bar();
+  std::vector<Vec3> twisted;
+  for (const Vec3& p : rod.V) twisted.push_back(twist(p, 1.5));
+  const std::vector<double> t = {0.01, 0.125, 0.3, 0.5, 0.61, 0.875, 0.999};
+  for (const auto& [a, b] : {std::make_pair(capsule, bend(capsule.V)), std::make_pair(rod, twisted)}) {
+    const RigidPath path(a.V, b, a.F, kParallel);
+    ASSERT_GT(path.report().nodes, 2);
+    std::vector<std::vector<Vec3>> X, S;
+    path.frames(t, X);
+    path.solve(t, S);
+    const double diag = std::max(bbox_diagonal(a.V), bbox_diagonal(b));
+    for (size_t k = 0; k < t.size(); ++k) EXPECT_LT(max_distance(X[k], S[k]), 1e-10 * diag) << "t = " << t[k];
+  }
+}
+
+// The node count is the least N >= 2 whose error bound (header) is at most 1e-12, recomputed here from
+// the factorials; beyond max_nodes the path has none, and its frames are the direct solves, bitwise.
+TEST(RigidPath, NodeCountIsTheLeastThatMeetsTheBoundAndNoneBeyondTheCap) {
+  auto bound = [](double theta, int N) {
+    const double w = theta / 2.0;
+    return 2.0 * std::pow(w / 2.0, N) * (w + N + 1.0) / std::tgamma(N + 2.0);
+  };
+  int32_t last = 0;
+  for (double theta = 0.0; theta < 20.8; theta += 0.05) {
+    const int32_t N = RigidPath::node_count(theta, 32);
+    ASSERT_GE(N, 2) << theta;
+    EXPECT_LE(bound(theta, N), 1e-12 * (1 + 1e-9)) << theta;
+    if (N > 2) {
+      EXPECT_GT(bound(theta, N - 1), 1e-12) << theta;
+    }
+    EXPECT_GE(N, last) << theta;
+    last = N;
+  }
+  EXPECT_EQ(RigidPath::node_count(21.0, 32), 0);
+  EXPECT_EQ(RigidPath::node_count(std::numbers::pi, 13), 0);
+  const TriMesh a = make_shape("u-capsule", 8);
+  const std::vector<Vec3> b = bend(a.V);
+  RigidOptions none;
+  none.max_nodes = 0;
+  const RigidPath path(a.V, b, a.F, kParallel, none);
+  EXPECT_EQ(path.report().nodes, 0);
+  std::vector<std::vector<Vec3>> X, S;
+  path.frames({0.25, 0.5}, X);
+  path.solve({0.25, 0.5}, S);
+  EXPECT_EQ(X, S);
+}
+
 TEST(RigidPath, ZeroAreaAndNeedleFacesDoNotMakeTheSolveFail) {
   TriMesh a = make_icosphere(3);
   std::vector<Vec3> b = bend(a.V);

@@ -1,5 +1,7 @@
 #include "engine/morph/rigid_path.hpp"
 
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -207,6 +209,83 @@ Eigen::SparseMatrix<double> poisson_lower(const Halfedges& he, const std::vector
   return A;
 }
 
+// A face's share of the right-hand sides, in the edge form of the fit: for each halfedge a -> b, w_h T_f(t)
+// e_h at b and minus it at a. T_f(t) e = R(t) ((1 - t) e + t S e), and S e = R^T e(1) for the face's own
+// edges (R S maps them onto their t = 1 edges): no stretch is stored, nor amplified where a face is thin.
+// T_f is linear, so corner i gets R(t) (E_i + t (V_i - E_i)), E_i and V_i its two halfedges' signed,
+// weighted e and S e; the three corners' shares sum to zero. A weightless face aims its eps edges at the
+// straight line (1 - t) e + t e(1), with R = I. Corners 0 and 1 into E and D (D = V - E).
+void face_terms(const RigidPath::Face& fc, const Tri& tri, const Vec3* P0, const Vec3* P1, double E[2][3],
+                double D[2][3]) {
+  const Mat3 Rt = rotation(fc.axis, fc.angle).transpose();
+  Vec3 we[3], wv[3];
+  for (int i = 0; i < 3; ++i) {
+    const int32_t a = tri[i], b = tri[(i + 1) % 3];
+    const Vec3 e1 = P1[b] - P1[a];
+    we[i] = fc.w[i] * (P0[b] - P0[a]);
+    wv[i] = fc.w[i] * (fc.weightless ? e1 : Vec3(Rt * e1));
+  }
+  for (int i = 0; i < 2; ++i) {
+    const int h = (i + 2) % 3;  // the halfedge into corner i; halfedge i leaves it
+    const Vec3 e = we[h] - we[i], d = (wv[h] - wv[i]) - e;
+    for (int c = 0; c < 3; ++c) E[i][c] = e[c], D[i][c] = d[c];
+  }
+}
+
+constexpr int32_t kChunk = 8;
+
+// The clones are picked by an ifunc resolver, which a ThreadSanitizer build cannot run (sparse_cholesky.cpp).
+#if defined(__SANITIZE_THREAD__)
+#define MM_CLONES
+#else
+#define MM_CLONES [[gnu::target_clones("avx2", "default")]]
+#endif  // frames whose rotations are held at once
+
+// Adds the shares of all faces at the kn <= kChunk times t[0..kn) to Y, whose rows (unknown v - 1 at row
+// pos[v]) hold the W = 3 K columns coordinate-major: x of the K frames, then y, then z; these are frames
+// k0 .. k0 + kn. Every loop over the frames is innermost and element-wise (a frame's bits do not depend
+// on the others), so it vectorizes across frames. Compiled for AVX2 and the baseline: neither contracts
+// a multiply and an add, so both give the same bits.
+MM_CLONES void add_right_hand_sides(const RigidPath::Face* face, const Tri* F, size_t m, const Vec3* P0,
+                                    const Vec3* P1, const int32_t* pos, const double* t, int32_t kn, int32_t k0,
+                                    int32_t K, double* __restrict Y) {
+  const int64_t W = 3 * K;
+  double R[9][kChunk], u[3][kChunk], share[3][kChunk], E[2][3], D[2][3];
+  for (size_t f = 0; f < m; ++f) {
+    const RigidPath::Face& fc = face[f];
+    face_terms(fc, F[f], P0, P1, E, D);
+    const double angle = fc.weightless ? 0.0 : fc.angle;
+    const double x = fc.axis.x(), y = fc.axis.y(), z = fc.axis.z();
+    double a[kChunk], sn[kChunk], cs[kChunk];
+    for (int32_t k = 0; k < kChunk; ++k) a[k] = k < kn ? t[k] * angle : 0.0;
+    sin_cos<kChunk>(a, sn, cs);
+    for (int32_t k = 0; k < kn; ++k) {
+      const double C = 1.0 - cs[k];
+      R[0][k] = cs[k] + C * x * x, R[1][k] = C * x * y - sn[k] * z, R[2][k] = C * x * z + sn[k] * y;
+      R[3][k] = C * y * x + sn[k] * z, R[4][k] = cs[k] + C * y * y, R[5][k] = C * y * z - sn[k] * x;
+      R[6][k] = C * z * x - sn[k] * y, R[7][k] = C * z * y + sn[k] * x, R[8][k] = cs[k] + C * z * z;
+    }
+    double first[3][kChunk] = {};  // minus the sum of corners 0 and 1: corner 2's share
+    for (int i = 0; i < 3; ++i) {
+      if (i < 2) {
+        for (int d = 0; d < 3; ++d)
+          for (int32_t k = 0; k < kn; ++k) u[d][k] = E[i][d] + t[k] * D[i][d];
+        for (int d = 0; d < 3; ++d)
+          for (int32_t k = 0; k < kn; ++k) {
+            share[d][k] = R[3 * d][k] * u[0][k] + R[3 * d + 1][k] * u[1][k] + R[3 * d + 2][k] * u[2][k];
+            first[d][k] -= share[d][k];
+          }
+      }
+      const int32_t v = F[f][i];
+      if (v == 0) continue;  // pinned
+      double* row = Y + static_cast<int64_t>(pos[v]) * W + k0;
+      const double(*add)[kChunk] = i < 2 ? share : first;
+      for (int d = 0; d < 3; ++d)
+        for (int32_t k = 0; k < kn; ++k) row[d * K + k] += add[d][k];
+    }
+  }
+}
+
 }  // namespace
 
 Eigen::SparseMatrix<double> RigidPath::poisson_matrix(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1,
@@ -277,15 +356,17 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
   c0_ /= mass_sum_;
   c1_ /= mass_sum_;
 
-  // The factorization beside the faces' rotations and their unwinding (independent of each other).
+  // The ordering of the unknowns (from the matrix's pattern) beside the faces' rotations and their
+  // unwinding; then the numeric factor beside the right-hand sides of the nodes; then their solves.
   std::vector<double> angle(m);
   std::vector<Vec3> axis(m);
+  double order_seconds = 0.0, numeric_seconds = 0.0, rhs_seconds = 0.0;
   mm::parallel_invoke(
       exec,
       [&] {
-        Timer tf;
-        chol_ = std::make_unique<SparseCholesky>(A);
-        report_.factor_seconds = tf.seconds();
+        Timer timer;
+        chol_ = std::make_unique<SparseCholesky>(A, false);
+        order_seconds = timer.seconds();
       },
       [&] {
         face_rotations(P0, P1, F, weight, opt.rings, exec, angle, axis);
@@ -313,7 +394,116 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
     F_[i] = F[order[i]];
   }
   face_.swap(faces);
+  pos_.assign(n, -1);
+  for (int32_t v = 1; v < n; ++v) pos_[v] = chol_->position(v - 1);
+
+  double theta = 0.0;  // the largest angle the right-hand sides turn by
+  for (const Face& fc : face_)
+    if (!fc.weightless) theta = std::max(theta, std::abs(fc.angle));
+  const int32_t N = report_.nodes = node_count(theta, opt.max_nodes);
+  // The interior nodes in balanced batches of at most 8 (24 right-hand sides), one batch per task in the
+  // solves; a column's bits do not depend on the batch it is solved in.
+  const int32_t interior = std::max(0, N - 1), lanes = exec.serial ? 1 : tbb::this_task_arena::max_concurrency();
+  const int32_t batches = N == 0 ? 0 : std::max({1, (interior + 7) / 8, std::min(lanes, interior)});
+  auto first = [&](int32_t b) { return 1 + b * interior / batches; };  // batch b: nodes first(b) .. first(b + 1)
+  std::vector<std::vector<double>> Y(batches);
+  if (N > 0) {
+    node_t_.resize(N + 1);
+    for (int32_t j = 0; j <= N; ++j) node_t_[j] = (1.0 - std::cos(j * std::numbers::pi / N)) / 2.0;
+    node_t_[0] = 0.0;
+    node_t_[N] = 1.0;
+  }
+  mm::parallel_invoke(
+      exec,
+      [&] {
+        Timer timer;
+        chol_->factorize(A);
+        numeric_seconds = timer.seconds();
+      },
+      [&] {
+        Timer timer;
+        for (int32_t b = 0; b < batches; ++b) {
+          const int32_t K = first(b + 1) - first(b);
+          Y[b].assign(static_cast<size_t>(n - 1) * 3 * K, 0.0);
+          right_hand_sides(node_t_.data() + first(b), K, Y[b].data());
+        }
+        rhs_seconds = timer.seconds();
+      });
+  report_.factor_seconds = order_seconds + numeric_seconds;
+  if (N > 0) {
+    Timer timer;
+    node_X_.resize(N + 1);
+    node_X_[0] = P0_;
+    node_X_[N] = P1_;
+    mm::for_range(exec, int32_t(0), batches, 1, [&](int32_t lo, int32_t hi) {
+      for (int32_t b = lo; b < hi; ++b) {
+        const int32_t K = first(b + 1) - first(b);
+        chol_->solve_in_place(Y[b].data(), 3 * K);
+        positions(Y[b].data(), node_t_.data() + first(b), K, node_X_.data() + first(b));
+        std::vector<double>().swap(Y[b]);
+      }
+    });
+    report_.node_seconds = rhs_seconds + timer.seconds();
+  }
   report_.setup_seconds = total.seconds();
+}
+
+int32_t RigidPath::node_count(double theta_max, int32_t max_nodes) {
+  const double w = theta_max / 2.0;
+  double bound = 2.0 * (w / 2.0) * (w / 2.0) * (w + 3.0) / 6.0;  // at N = 2
+  for (int32_t N = 2; N <= max_nodes; ++N) {
+    if (bound <= 1e-12) return N;
+    bound *= (w / 2.0) * (w + N + 2.0) / (w + N + 1.0) / (N + 2.0);
+  }
+  return 0;
+}
+
+void RigidPath::right_hand_sides(const double* t, int32_t K, double* Y) const {
+  for (int32_t k0 = 0; k0 < K; k0 += kChunk)
+    add_right_hand_sides(face_.data(), F_.data(), face_.size(), P0_.data(), P1_.data(), pos_.data(), t + k0,
+                         std::min(kChunk, K - k0), k0, K, Y);
+}
+
+// out[k] from the solved Y: vertex 0 at the origin, then all moved so that the centroid is on its line.
+void RigidPath::positions(const double* Y, const double* t, int32_t K, std::vector<Vec3>* out) const {
+  const int32_t n = static_cast<int32_t>(P0_.size()), W = 3 * K;
+  for (int32_t k = 0; k < K; ++k) {
+    std::vector<Vec3>& X = out[k];
+    X.resize(n);
+    X[0] = Vec3::Zero();
+    Vec3 centroid = Vec3::Zero();
+    for (int32_t v = 1; v < n; ++v) {
+      const double* y = Y + static_cast<int64_t>(pos_[v]) * W;
+      X[v] = Vec3(y[k], y[K + k], y[2 * K + k]);
+      centroid += mass_[v] * X[v];
+    }
+    const Vec3 shift = (1.0 - t[k]) * c0_ + t[k] * c1_ - centroid / mass_sum_;
+    for (Vec3& x : X) x += shift;
+  }
+}
+
+// The barycentric interpolant of the nodes at t (second form; Lobatto weights (-1)^j, halved at the ends).
+void RigidPath::interpolate(double t, std::vector<Vec3>& X) const {
+  const int32_t N = report_.nodes;
+  const auto hit = std::find(node_t_.begin(), node_t_.end(), t);
+  if (hit != node_t_.end()) {
+    X = node_X_[hit - node_t_.begin()];
+    return;
+  }
+  std::vector<double> c(N + 1);
+  double sum = 0.0;
+  for (int32_t j = 0; j <= N; ++j) {
+    c[j] = ((j % 2) ? -1.0 : 1.0) * ((j == 0 || j == N) ? 0.5 : 1.0) / (t - node_t_[j]);
+    sum += c[j];
+  }
+  const size_t size = 3 * P0_.size();
+  X.resize(P0_.size());
+  double* x = X.data()->data();
+  std::fill(x, x + size, 0.0);
+  for (int32_t j = 0; j <= N; ++j) {
+    const double cj = c[j] / sum, *y = node_X_[j].data()->data();
+    for (size_t i = 0; i < size; ++i) x[i] += cj * y[i];
+  }
 }
 
 void RigidPath::frames(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const {
@@ -325,6 +515,8 @@ void RigidPath::frames(const std::vector<double>& t, std::vector<std::vector<Vec
       out[k] = P0_;
     } else if (t[k] == 1.0) {
       out[k] = P1_;
+    } else if (report_.nodes > 0) {
+      interpolate(t[k], out[k]);
     } else {
       mid.push_back(t[k]);
       at.push_back(k);
@@ -338,60 +530,13 @@ void RigidPath::frames(const std::vector<double>& t, std::vector<std::vector<Vec
 }
 
 void RigidPath::solve(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const {
-  const int32_t K = static_cast<int32_t>(t.size()), W = 3 * K;
-  const int32_t n = static_cast<int32_t>(P0_.size());
+  const int32_t K = static_cast<int32_t>(t.size()), n = static_cast<int32_t>(P0_.size());
   out.resize(K);
   thread_local std::vector<double> Y;  // reused from call to call
-  Y.assign(static_cast<size_t>(n - 1) * W, 0.0);
-  auto row = [&](int32_t v) { return Y.data() + static_cast<int64_t>(chol_->position(v - 1)) * W; };
-  std::vector<double> R(9 * static_cast<size_t>(K));  // the faces' rotations at the K times, row-major
-  // Right-hand sides, in the edge form of the fit: for each halfedge a -> b of a face, w_h T_f(t) e_h at b
-  // and minus it at a. T_f(t) e = R(t) ((1 - t) e + t S e), and S e = R^T e(1) for the face's own edges
-  // (R S maps them onto their t = 1 edges): no stretch is stored, nor amplified where a face is thin. T_f
-  // is linear, so each corner gets R(t) ((1 - t) E + t V), E and V its two halfedges' signed, weighted
-  // e and S e. A weightless face aims its eps edges at the straight line (1 - t) e + t e(1).
-  for (size_t f = 0; f < face_.size(); ++f) {
-    const Face& fc = face_[f];
-    const Tri& tri = F_[f];
-    const Mat3 Rt = rotation(fc.axis, fc.angle).transpose();
-    Vec3 we[3], wv[3];
-    for (int i = 0; i < 3; ++i) {
-      const int32_t a = tri[i], b = tri[(i + 1) % 3];
-      const Vec3 e1 = P1_[b] - P1_[a];
-      we[i] = fc.w[i] * (P0_[b] - P0_[a]);
-      wv[i] = fc.w[i] * (fc.weightless ? e1 : Vec3(Rt * e1));
-    }
-    for (int32_t k = 0; k < K; ++k) rotation(fc.axis, fc.weightless ? 0.0 : t[k] * fc.angle, &R[9 * k]);
-    for (int i = 0; i < 3; ++i) {
-      if (tri[i] == 0) continue;
-      const int h = (i + 2) % 3;  // the halfedge into corner i; halfedge i leaves it
-      const double E[3] = {we[h].x() - we[i].x(), we[h].y() - we[i].y(), we[h].z() - we[i].z()};
-      const double V[3] = {wv[h].x() - wv[i].x(), wv[h].y() - wv[i].y(), wv[h].z() - wv[i].z()};
-      double* y = row(tri[i]);
-      for (int32_t k = 0; k < K; ++k) {
-        const double a = 1.0 - t[k], b = t[k];
-        const double u0 = a * E[0] + b * V[0], u1 = a * E[1] + b * V[1], u2 = a * E[2] + b * V[2];
-        const double* r = &R[9 * k];
-        y[3 * k] += r[0] * u0 + r[1] * u1 + r[2] * u2;
-        y[3 * k + 1] += r[3] * u0 + r[4] * u1 + r[5] * u2;
-        y[3 * k + 2] += r[6] * u0 + r[7] * u1 + r[8] * u2;
-      }
-    }
-  }
-  chol_->solve_in_place(Y.data(), W);
-  for (int32_t k = 0; k < K; ++k) {
-    std::vector<Vec3>& X = out[k];
-    X.resize(n);
-    X[0] = Vec3::Zero();
-    Vec3 centroid = Vec3::Zero();
-    for (int32_t v = 1; v < n; ++v) {
-      const double* y = row(v) + 3 * k;
-      X[v] = Vec3(y[0], y[1], y[2]);
-      centroid += mass_[v] * X[v];
-    }
-    const Vec3 shift = (1.0 - t[k]) * c0_ + t[k] * c1_ - centroid / mass_sum_;
-    for (Vec3& x : X) x += shift;
-  }
+  Y.assign(static_cast<size_t>(n - 1) * 3 * K, 0.0);
+  right_hand_sides(t.data(), K, Y.data());
+  chol_->solve_in_place(Y.data(), 3 * K);
+  positions(Y.data(), t.data(), K, out.data());
 }
 
 }  // namespace mm

@@ -30,6 +30,18 @@
 // shape up to a translation: X is moved so that its centroid (vertex weights: the vertex areas at t = 0
 // plus at t = 1) goes along the straight line between the ends' centroids, which is where eq. (7) puts it.
 //
+// Frames from nodes. X(t) is linear in the right-hand side, each of whose terms is a face's (linear in t)
+// times (sin, cos of t theta_f): an entire function of t. So the set-up solves X exactly at the N + 1
+// Chebyshev-Lobatto points t_j = (1 - cos(j pi / N)) / 2 (X = P0 and P1 at the two ends, the N - 1 others
+// in batches over the threads), and a frame is their barycentric interpolant (Berrut & Trefethen 2004,
+// "Barycentric Lagrange interpolation"): 3 n (N + 1) multiply-adds instead of a pass over the factor.
+// N (at least 2) is the least with 2 (w / 2)^N (w + N + 1) / (N + 1)! <= 1e-12, w = theta_max / 2,
+// theta_max the largest |angle| of a face that has weight. That bounds the interpolation error of
+// (a + b s) exp(i w s) on [-1, 1] relative to |a| + |b|: its (N+1)th derivative is at most
+// (|a| + |b|) w^N (w + N + 1), and the Lobatto node polynomial at most 2^(1-N). theta_max = pi gives
+// N = 14, 2 pi N = 19. Where N would exceed RigidOptions::max_nodes (32: theta_max above about 20.9
+// radians, 3.3 turns) each frame is solved by itself instead.
+//
 // Slivers. w_f is the face's t = 0 area, scaled down by (c / max|cot|)^2 when its largest |cotangent| at
 // t = 0 or at t = 1 exceeds c (an angle below about 1/c radians, or a cap near 180 degrees): so no face
 // weighs more than c / 2 on any edge of the Laplacian, whatever its shape, and a face of zero area at
@@ -51,6 +63,7 @@ struct RigidOptions {
   double max_cot = 100.0;  // c: faces whose largest |cot| exceeds c are weighted down (see above)
   double eps = 1e-6;       // weight of the straight-line edge term (a well-shaped face gives ~0.3 per edge)
   int rings = 4;           // a face's rotation is that of the mean gradient over this many rings (see above)
+  int max_nodes = 32;      // the frames interpolate at most this many + 1 nodes; 0: each frame is solved
 };
 
 struct RigidReport {
@@ -60,7 +73,8 @@ struct RigidReport {
   int64_t unwound_faces = 0;   // faces whose rotation was taken beyond the principal branch (k != 0)
   double max_angle = 0.0;      // largest rotation angle of a face, radians, after unwinding
   int64_t factor_nonzeros = 0;
-  double setup_seconds = 0.0, factor_seconds = 0.0;
+  int32_t nodes = 0;           // N: the frames interpolate N + 1 Chebyshev nodes (0: each frame solved)
+  double setup_seconds = 0.0, factor_seconds = 0.0, node_seconds = 0.0;  // set-up includes the other two
 
   nlohmann::json to_json() const;
 };
@@ -71,12 +85,16 @@ class RigidPath {
   RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F, const Exec& exec,
             const RigidOptions& opt = {});
 
-  // out[k] = the positions at time t[k] (P0 and P1 bitwise at t = 0 and t = 1), with one pass over the
-  // factor for all of them; each frame's bits do not depend on the others asked with it. const: frames
-  // may be computed concurrently.
+  // out[k] = the positions at time t[k] (P0 and P1 bitwise at t = 0 and t = 1), interpolated from the
+  // nodes (or solved, with one pass over the factor for all of them, where there are none); each frame's
+  // bits do not depend on the others asked with it, nor on the threads. const: frames may be computed
+  // concurrently.
   void frames(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const;
-  // The least-squares solve at t itself (no exact-end shortcut).
+  // The least-squares solve at t itself (no nodes, no exact-end shortcut).
   void solve(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const;
+
+  // N for the largest face angle theta_max (above), 0 beyond max_nodes.
+  static int32_t node_count(double theta_max, int32_t max_nodes);
 
   const RigidReport& report() const { return report_; }
 
@@ -84,13 +102,14 @@ class RigidPath {
   static Eigen::SparseMatrix<double> poisson_matrix(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1,
                                                     const std::vector<Tri>& F, const RigidOptions& opt = {});
 
- private:
   struct Face {
     double angle;       // rotation angle (any real: unwound), about `axis`
     Vec3 axis;          // unit axis
     double w[3];        // halfedge weights (halfedge i runs from corner i to corner i + 1)
     bool weightless;    // zero area at an end: only the eps edges, aimed at the straight line
   };
+
+ private:
   std::vector<Vec3> P0_, P1_;
   std::vector<Tri> F_;
   std::vector<Face> face_;
@@ -98,6 +117,13 @@ class RigidPath {
   Vec3 c0_, c1_;                     // weighted centroids of P0 and P1
   double mass_sum_ = 0.0;
   std::unique_ptr<SparseCholesky> chol_;  // vertices 1..n-1 (vertex 0 pinned)
+  std::vector<int32_t> pos_;         // the row of vertex v's unknown in the solve (-1: vertex 0)
+  std::vector<double> node_t_;       // t_0 = 0 < ... < t_N = 1
+  std::vector<std::vector<Vec3>> node_X_;  // the positions at the nodes
+  // Adds the K frames' right-hand sides to Y: (n - 1) rows of 3 K, x of the K frames, then y, then z.
+  void right_hand_sides(const double* t, int32_t K, double* Y) const;
+  void positions(const double* Y, const double* t, int32_t K, std::vector<Vec3>* out) const;
+  void interpolate(double t, std::vector<Vec3>& X) const;
   RigidReport report_;
 };
 

@@ -6,6 +6,9 @@
 
 #include "engine/core/error.hpp"
 
+// libgomp's (CHOLMOD's OpenMP runtime; declared here, as clang's resource directory may have no omp.h).
+extern "C" void omp_set_max_active_levels(int levels);
+
 namespace mm {
 
 // CHOLMOD's supernodal factor, kept as CHOLMOD made it. Supernode s holds the columns
@@ -20,22 +23,40 @@ struct SparseCholesky::Factor {
   }
 };
 
-SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& lower) : f_(std::make_unique<Factor>()) {
-  const int64_t n = lower.rows();
-  std::vector<SuiteSparse_long> p(lower.outerIndexPtr(), lower.outerIndexPtr() + n + 1),
-      i(lower.innerIndexPtr(), lower.innerIndexPtr() + lower.nonZeros());
+namespace {
+
+// CHOLMOD's view of the lower triangle `lower` (its index arrays copied to CHOLMOD's integer type).
+struct CholmodLower {
+  std::vector<SuiteSparse_long> p, i;
   cholmod_sparse A{};
-  A.nrow = A.ncol = n;
-  A.nzmax = lower.nonZeros();
-  A.p = p.data();
-  A.i = i.data();
-  A.x = const_cast<double*>(lower.valuePtr());
-  A.stype = -1;  // the lower triangle is stored
-  A.itype = CHOLMOD_LONG;
-  A.xtype = CHOLMOD_REAL;
-  A.dtype = CHOLMOD_DOUBLE;
-  A.sorted = 1;
-  A.packed = 1;
+  explicit CholmodLower(const Eigen::SparseMatrix<double>& lower)
+      : p(lower.outerIndexPtr(), lower.outerIndexPtr() + lower.rows() + 1),
+        i(lower.innerIndexPtr(), lower.innerIndexPtr() + lower.nonZeros()) {
+    A.nrow = A.ncol = lower.rows();
+    A.nzmax = lower.nonZeros();
+    A.p = p.data();
+    A.i = i.data();
+    A.x = const_cast<double*>(lower.valuePtr());
+    A.stype = -1;  // the lower triangle is stored
+    A.itype = CHOLMOD_LONG;
+    A.xtype = CHOLMOD_REAL;
+    A.dtype = CHOLMOD_DOUBLE;
+    A.sorted = 1;
+    A.packed = 1;
+  }
+};
+
+}  // namespace
+
+SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& lower, bool factor)
+    : f_(std::make_unique<Factor>()) {
+  const int64_t n = lower.rows();
+  const CholmodLower m(lower);
+  // CHOLMOD's supernodal factorization opens OpenMP regions of 4 threads (its compiled-in
+  // CHOLMOD_OMP_NUM_THREADS) per supernode. On 2 cores, beside TBB's threads, they made the factor of the
+  // 107k-vertex benchmark matrix 1.5 x slower than one thread (0.66-0.74 s against 0.45-0.51 s). metamorph
+  // runs no other OpenMP code: every OpenMP region runs on the thread that opens it.
+  omp_set_max_active_levels(0);
   cholmod_common& c = f_->common;
   cholmod_l_start(&c);
   c.print = 0;
@@ -45,15 +66,24 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& lower) : f_(st
   // AMD's time for 30% less fill.
   c.nmethods = 1;
   c.method[0].ordering = CHOLMOD_AMD;
-  f_->L = cholmod_l_analyze(&A, &c);
-  if (f_->L) cholmod_l_factorize(&A, f_->L, &c);
-  const cholmod_factor* L = f_->L;
-  if (!L || c.status != CHOLMOD_OK || !L->is_super || static_cast<int64_t>(L->minor) != n)
-    throw Error("sparse Cholesky: the matrix (" + std::to_string(n) + " unknowns) is not positive definite or too"
-                " large (CHOLMOD status " + std::to_string(c.status) + ")");
-  const auto* perm = static_cast<const SuiteSparse_long*>(L->Perm);
+  f_->L = cholmod_l_analyze(const_cast<cholmod_sparse*>(&m.A), &c);
+  if (!f_->L || c.status != CHOLMOD_OK)
+    throw Error("sparse Cholesky: the matrix (" + std::to_string(n) + " unknowns) could not be ordered (CHOLMOD"
+                " status " + std::to_string(c.status) + ")");
+  const auto* perm = static_cast<const SuiteSparse_long*>(f_->L->Perm);
   pos_.resize(n);
   for (int64_t k = 0; k < n; ++k) pos_[perm[k]] = static_cast<int32_t>(k);
+  if (factor) factorize(lower);
+}
+
+void SparseCholesky::factorize(const Eigen::SparseMatrix<double>& lower) {
+  const int64_t n = lower.rows();
+  const CholmodLower m(lower);
+  cholmod_common& c = f_->common;
+  if (n != size() || !cholmod_l_factorize(const_cast<cholmod_sparse*>(&m.A), f_->L, &c) || c.status != CHOLMOD_OK ||
+      !f_->L->is_super || static_cast<int64_t>(f_->L->minor) != n)
+    throw Error("sparse Cholesky: the matrix (" + std::to_string(n) + " unknowns) is not positive definite or too"
+                " large (CHOLMOD status " + std::to_string(c.status) + ")");
 }
 
 SparseCholesky::~SparseCholesky() = default;

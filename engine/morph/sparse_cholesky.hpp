@@ -16,9 +16,12 @@ namespace mm {
 
 class SparseCholesky {
  public:
-  // Factors the symmetric matrix whose lower triangle (diagonal included) is `lower`. Throws mm::Error if
-  // it is not positive definite.
-  explicit SparseCholesky(const Eigen::SparseMatrix<double>& lower);
+  // Orders the unknowns of the symmetric matrix whose lower triangle (diagonal included) is `lower`, and
+  // factors it. With `factor` false it only orders them (and makes the symbolic factor, from the pattern
+  // alone): factorize() then takes the values, of a matrix with the same pattern. Throws mm::Error if the
+  // matrix is not positive definite.
+  explicit SparseCholesky(const Eigen::SparseMatrix<double>& lower, bool factor = true);
+  void factorize(const Eigen::SparseMatrix<double>& lower);
   ~SparseCholesky();
   SparseCholesky(SparseCholesky&&) noexcept;
   SparseCholesky& operator=(SparseCholesky&&) noexcept;
