@@ -496,13 +496,17 @@ void RigidPath::interpolate(double t, std::vector<Vec3>& X) const {
     c[j] = ((j % 2) ? -1.0 : 1.0) * ((j == 0 || j == N) ? 0.5 : 1.0) / (t - node_t_[j]);
     sum += c[j];
   }
-  const size_t size = 3 * P0_.size();
+  for (double& cj : c) cj /= sum;
+  const size_t size = 3 * P0_.size(), block = 3 * 1024;  // a block of x stays in the L1 cache
   X.resize(P0_.size());
   double* x = X.data()->data();
   std::fill(x, x + size, 0.0);
-  for (int32_t j = 0; j <= N; ++j) {
-    const double cj = c[j] / sum, *y = node_X_[j].data()->data();
-    for (size_t i = 0; i < size; ++i) x[i] += cj * y[i];
+  for (size_t lo = 0; lo < size; lo += block) {
+    const size_t hi = std::min(size, lo + block);
+    for (int32_t j = 0; j <= N; ++j) {
+      const double cj = c[j], *y = node_X_[j].data()->data();
+      for (size_t i = lo; i < hi; ++i) x[i] += cj * y[i];
+    }
   }
 }
 
