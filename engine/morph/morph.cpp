@@ -187,7 +187,8 @@ PosePath pose_path(const MorphComputation& c) {
     a.push_back(c.src.in.mesh.V[p.source]);
     b.push_back(c.tgt.in.mesh.V[p.target]);
   }
-  return make_pose_path(c.src.pose, c.tgt.pose, a, b);
+  const PosePath path = make_pose_path(c.src.pose, c.tgt.pose, a, b);
+  return a.size() >= 3 ? path : fit_common_rotation(path, c.start.V, c.end, c.start.F);
 }
 
 double stage_start_fraction(const std::string& stage) {

@@ -93,8 +93,13 @@ struct MorphComputation {
 MorphComputation compute_morph(const std::string& source, const std::string& target, const MorphOptions& opt,
                                const Exec& exec, const ProgressFn& progress = {});
 
-// The pose path of the morph (engine/morph/pose_path.hpp): the PCA poses of both inputs, the feature
-// points in input coordinates.
+// The pose path of the morph (engine/morph/pose_path.hpp): the PCA poses of both inputs, the source's
+// turned onto the target's by the 3D feature points when there are at least 3 pairs, else by the morph
+// mesh's own correspondence (fit_common_rotation). Measured on the two pairs without features of
+// bench_morph_interpolations, the correspondence's rotation cut the middle frames' intersecting pairs of
+// `rigid` from 4,415 and 16,436 to 919 and 2,647 (and lifted hand -> octopus's smallest volume from 0.45 to
+// 2.25 of the smaller end); on the pairs with features the features' rotation did better (cow -> horse
+// 2,942 against 3,489 with the correspondence's).
 PosePath pose_path(const MorphComputation& c);
 
 // Morphs SOURCE into TARGET and writes out_dir (see README: meta_source.obj, meta_target.obj,

@@ -2,7 +2,8 @@
 // stand in different poses (position, size, orientation), doing so in the inputs' own coordinates makes
 // the shapes shrink and swing through each other. The pose path interpolates the shapes linearly (eq. 7)
 // in one common normalized frame (the PCA frames of 3.1, the source's turned onto the target's by the
-// least-squares rotation of the 3D feature points when there are at least 3 pairs), and moves that frame
+// least-squares rotation of the 3D feature points when there are at least 3 pairs, or of the whole morph
+// mesh's correspondence: fit_common_rotation), and moves that frame
 // from the source's pose to the target's: centre linearly, scale geometrically, rotation by slerp.
 // t = 0 and t = 1 give the source and target positions bitwise.
 #pragma once
@@ -36,5 +37,12 @@ struct PosePath {
 // src_points / tgt_points: corresponding feature positions in the inputs' own coordinates (may be empty).
 PosePath make_pose_path(const PoseTransform& src, const PoseTransform& tgt, const std::vector<Vec3>& src_points,
                         const std::vector<Vec3>& tgt_points);
+
+// p with Q the least-squares rotation from the source's normalized frame onto the target's of the morph
+// mesh's two ends P0 (source coordinates) and P1 (target coordinates), faces F: Kabsch's over all the
+// vertices, each weighted by the areas around it at both ends, both ends centred on their weighted
+// centroids. p unchanged if the mesh has no area.
+PosePath fit_common_rotation(PosePath p, const std::vector<Vec3>& P0, const std::vector<Vec3>& P1,
+                             const std::vector<Tri>& F);
 
 }  // namespace mm
