@@ -1,7 +1,9 @@
 // The frames of the morph mesh (engine/morph/frame_path.hpp): 30 frames of a ~100k-vertex mesh by each
 // interpolation, set-up included, serial reference path vs parallel (a parallel run whose frames differ
 // from the serial ones in any bit is reported as a mismatch); the same for ~1M vertices with the peak
-// memory; and the factorization of the rigid path's Poisson matrix by CHOLMOD (the one used) against
+// memory (t_factor_ms: the ordering and the numeric factor; t_nodes_ms: the right-hand sides and solves of
+// the Chebyshev nodes the frames interpolate; nodes: N); and the factorization of the rigid path's Poisson
+// matrix by CHOLMOD (the one used) against
 // Eigen's SimplicialLDLT, and the solve of a batch of frames by each: the measurement behind that choice.
 // The mesh: an irregular U capsule whose arms are bent, sheared and stretched.
 #include <benchmark/benchmark.h>
