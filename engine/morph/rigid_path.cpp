@@ -307,6 +307,8 @@ nlohmann::json RigidReport::to_json() const {
           {"unwound_faces", unwound_faces},
           {"max_angle_degrees", max_angle * 180.0 / std::numbers::pi},
           {"factor_nonzeros", factor_nonzeros},
+          {"nodes", nodes},
+          {"node_seconds", node_seconds},
           {"setup_seconds", setup_seconds},
           {"factor_seconds", factor_seconds}};
 }
