@@ -189,20 +189,21 @@ Mat3 rotation(const Vec3& a, double angle) {
 }
 
 // The Poisson matrix over vertices 1..n-1 (vertex 0 pinned at the origin; the centroid is set after the
-// solve), lower triangle: each edge weighs the sum of its two halfedges' weights hw.
-Eigen::SparseMatrix<double> poisson_lower(const Halfedges& he, const std::vector<double>& hw, int32_t n) {
+// solve), lower triangle: each edge weighs the sum of its two halfedges' weights hw (halfedge i of face f
+// at 3 f + i), which setFromTriplets adds up. From the faces alone, so that the ordering need not wait
+// for the halfedges.
+Eigen::SparseMatrix<double> poisson_lower(const std::vector<Tri>& F, const std::vector<double>& hw, int32_t n) {
   std::vector<double> diag(n, 0.0);
   std::vector<Eigen::Triplet<double>> lower;
-  lower.reserve(hw.size() / 2 + n);
-  for (int32_t h = 0; h < he.num_halfedges(); ++h) {
-    const int32_t t = he.twin[h];
-    if (t >= 0 && t < h) continue;  // each edge once
-    const int32_t a = he.from(h), b = he.to(h);
-    const double w = hw[h] + (t >= 0 ? hw[t] : 0.0);
-    diag[a] += w;
-    diag[b] += w;
-    if (a > 0 && b > 0) lower.emplace_back(std::max(a, b) - 1, std::min(a, b) - 1, -w);
-  }
+  lower.reserve(hw.size() + n);
+  for (size_t f = 0; f < F.size(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int32_t a = F[f][i], b = F[f][(i + 1) % 3];
+      const double w = hw[3 * f + i];
+      diag[a] += w;
+      diag[b] += w;
+      if (a > 0 && b > 0) lower.emplace_back(std::max(a, b) - 1, std::min(a, b) - 1, -w);
+    }
   for (int32_t v = 1; v < n; ++v) lower.emplace_back(v - 1, v - 1, diag[v]);
   Eigen::SparseMatrix<double> A(n - 1, n - 1);
   A.setFromTriplets(lower.begin(), lower.end());
@@ -297,7 +298,7 @@ Eigen::SparseMatrix<double> RigidPath::poisson_matrix(const std::vector<Vec3>& P
     const FaceWeights s = face_weights(p, q, opt.max_cot, opt.eps);
     for (int i = 0; i < 3; ++i) hw[3 * f + i] = s.w[i];
   }
-  return poisson_lower(build_halfedges(F, static_cast<int32_t>(P0.size())), hw, static_cast<int32_t>(P0.size()));
+  return poisson_lower(F, hw, static_cast<int32_t>(P0.size()));
 }
 
 nlohmann::json RigidReport::to_json() const {
@@ -343,8 +344,7 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
     report_.weightless_faces += face_[f].weightless;
   }
 
-  const Halfedges he = build_halfedges(F, n);
-  const Eigen::SparseMatrix<double> A = poisson_lower(he, hw, n);
+  const Eigen::SparseMatrix<double> A = poisson_lower(F, hw, n);
   mass_.assign(n, 0.0);
   for (int32_t f = 0; f < m; ++f)
     for (int32_t v : F[f]) mass_[v] += area[f];
@@ -372,7 +372,7 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
       },
       [&] {
         face_rotations(P0, P1, F, weight, opt.rings, exec, angle, axis);
-        report_.unwound_faces = unwind_rotations(he, capped, weight, angle, axis);
+        report_.unwound_faces = unwind_rotations(build_halfedges(F, n), capped, weight, angle, axis);
       });
   report_.factor_nonzeros = chol_->nonzeros();
   for (int32_t f = 0; f < m; ++f) {
