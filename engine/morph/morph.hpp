@@ -94,13 +94,16 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
                                const Exec& exec, const ProgressFn& progress = {});
 
 // The pose path of the morph (engine/morph/pose_path.hpp): the PCA poses of both inputs, the source's
-// turned onto the target's by the 3D feature points when there are at least 3 pairs, else by the morph
-// mesh's own correspondence (fit_common_rotation). Measured on the two pairs without features of
-// bench_morph_interpolations, the correspondence's rotation cut the middle frames' intersecting pairs of
-// `rigid` from 4,415 and 16,436 to 919 and 2,647 (and lifted hand -> octopus's smallest volume from 0.45 to
-// 2.25 of the smaller end); on the pairs with features the features' rotation did better (cow -> horse
-// 2,942 against 3,489 with the correspondence's).
-PosePath pose_path(const MorphComputation& c);
+// turned onto the target's by the 3D feature points when there are at least 3 pairs. Without, by the PCA
+// frames' rotation or by the morph mesh's own correspondence's (fit_common_rotation), whichever makes the
+// faces of the rigid path turn less on average (RigidPath::mean_face_angle); the same for any exec.
+// Measured on bench_morph_interpolations, `rigid`, middle frames' intersecting pairs: the
+// correspondence's rotation cut spot -> cow without features from 4,415 to 919 (mean face angle 128.6
+// degrees with the PCA frames', 62.3 with it) and gen:hand -> gen:octopus from 16,436 to 2,647 (180.2
+// against 93.3), but raised the built-in spot -> gen:octopus pair from 2,959 to 5,392 (121.4 against
+// 122.1: the PCA frames' is kept). With features the features' rotation did better (cow -> horse 2,942
+// against 3,489 with the correspondence's).
+PosePath pose_path(const MorphComputation& c, const Exec& exec);
 
 // Morphs SOURCE into TARGET and writes out_dir (see README: meta_source.obj, meta_target.obj,
 // sphere_source.obj, sphere_target.obj, frames/frame_NNNN.obj, report.json). Returns the report.

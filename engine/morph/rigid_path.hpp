@@ -93,6 +93,11 @@ class RigidPath {
   // The least-squares solve at t itself (no nodes, no exact-end shortcut).
   void solve(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const;
 
+  // The mean |angle| of the faces' rotations (steps 1-3 above) over the faces that have weight: how far
+  // the faces turn in this common frame.
+  static double mean_face_angle(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F,
+                                const Exec& exec, const RigidOptions& opt = {});
+
   // N for the largest face angle theta_max (above), 0 beyond max_nodes.
   static int32_t node_count(double theta_max, int32_t max_nodes);
 
