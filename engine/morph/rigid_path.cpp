@@ -233,14 +233,14 @@ void face_terms(const RigidPath::Face& fc, const Tri& tri, const Vec3* P0, const
   }
 }
 
-constexpr int32_t kChunk = 8;
+constexpr int32_t kChunk = 8;  // frames whose rotations are held at once
 
 // The clones are picked by an ifunc resolver, which a ThreadSanitizer build cannot run (sparse_cholesky.cpp).
 #if defined(__SANITIZE_THREAD__)
 #define MM_CLONES
 #else
 #define MM_CLONES [[gnu::target_clones("avx2", "default")]]
-#endif  // frames whose rotations are held at once
+#endif
 
 // Adds the shares of all faces at the kn <= kChunk times t[0..kn) to Y, whose rows (unknown v - 1 at row
 // pos[v]) hold the W = 3 K columns coordinate-major: x of the K frames, then y, then z; these are frames
