@@ -54,7 +54,7 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& lower, bool fa
   const CholmodLower m(lower);
   // CHOLMOD's supernodal factorization opens OpenMP regions of 4 threads (its compiled-in
   // CHOLMOD_OMP_NUM_THREADS) per supernode. On 2 cores, beside TBB's threads, they made the factor of the
-  // 107k-vertex benchmark matrix 1.5 x slower than one thread (0.66-0.74 s against 0.45-0.51 s). metamorph
+  // 107k-vertex benchmark matrix 1.5 x slower than one thread (0.66-0.74 s against 0.43-0.51 s). metamorph
   // runs no other OpenMP code: every OpenMP region runs on the thread that opens it.
   omp_set_max_active_levels(0);
   cholmod_common& c = f_->common;
