@@ -2,6 +2,7 @@
 #include "kernels/relax.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 
 #include "kernels/predicates.hpp"
@@ -153,19 +154,20 @@ int64_t relax_sphere(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParam
   assert(g.offset.size() == g.verts.size() + 1 && g.order.size() == g.verts.size() && !g.class_offset.empty() &&
          g.class_offset.back() == static_cast<int32_t>(g.verts.size()) && "color_relax_graph first");
   assert(p.target != RelaxTarget::Area || (p.V3 && p.V3->size() == S.size()));
-  std::vector<uint8_t> moved(g.verts.size(), 0);
-  int64_t total = 0;
+  // Moves counted per range, not in a per-row array that the tasks of a class would all write into.
+  std::atomic<int64_t> total{0};
   for (int32_t sweep = 0; sweep < p.sweeps; ++sweep) {
     // Rows of one class are pairwise non-adjacent: each move reads only its ring (other classes).
     for_each_color_class(g, exec, [&](int32_t lo, int32_t hi) {
+      int64_t moved = 0;
       for (int32_t o = lo; o < hi; ++o) {
         const int32_t i = g.order[o];
-        moved[i] = relax_vertex(S, g.verts[i], &g.nbr[g.offset[i]], g.offset[i + 1] - g.offset[i], p);
+        moved += relax_vertex(S, g.verts[i], &g.nbr[g.offset[i]], g.offset[i + 1] - g.offset[i], p);
       }
+      total.fetch_add(moved, std::memory_order_relaxed);
     });
-    for (uint8_t m : moved) total += m;
   }
-  return total;
+  return total.load();
 }
 
 }  // namespace mm

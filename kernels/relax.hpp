@@ -25,13 +25,19 @@ struct RelaxGraph {
 
 // Runs body(lo, hi) on the ranges of g.order of each colour class in turn: serially, or split over TBB
 // tasks within a class (rows of one class are pairwise non-adjacent, so moves that read only their ring
-// give the same result either way).
+// give the same result either way). A class of fewer than kMinParallelClass rows runs in one call on
+// the parallel path too: a small level's sweeps are too short to divide (on the horse's 85-vertex
+// level, 6,000 loops of about 15 rows cost 9 us each, more than their moves).
+constexpr int32_t kMinParallelClass = 256;
 template <class Body>
 void for_each_color_class(const RelaxGraph& g, const Exec& exec, Body&& body) {
   auto classes = [&] {
     for (size_t c = 0; c + 1 < g.class_offset.size(); ++c) {
       const int32_t lo = g.class_offset[c], hi = g.class_offset[c + 1];
-      mm::for_range(exec, lo, hi, 64, body);
+      if (hi - lo < kMinParallelClass)
+        body(lo, hi);
+      else
+        mm::for_range(exec, lo, hi, 64, body);
     }
   };
   if (exec.serial)

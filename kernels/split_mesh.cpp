@@ -23,6 +23,14 @@ SplitMesh make_split_mesh(const std::vector<Tri>& F, int32_t num_vertices, size_
 }
 
 void split_vertex(SplitMesh& m, int32_t r, int32_t k, const int32_t* y, int32_t j) {
+  const int32_t a = static_cast<int32_t>(m.F.size());
+  m.F.resize(m.F.size() + 2);
+  m.twin.resize(m.twin.size() + 6);
+  split_vertex(m, r, k, y, j, a);
+}
+
+void split_vertex(SplitMesh& m, int32_t r, int32_t k, const int32_t* y, int32_t j, int32_t a) {
+  assert(a >= 0 && static_cast<size_t>(a) + 2 <= m.F.size() && m.twin.size() == 3 * m.F.size());
   assert(r >= 0 && r < static_cast<int32_t>(m.out.size()) && m.out[r] < 0 && "r must not be in the mesh yet");
   assert(k >= 0 && k < static_cast<int32_t>(m.out.size()) && m.out[k] >= 0 && j >= 2);
   // Halfedge k -> y_1, in face (k, y_1, y_2).
@@ -44,11 +52,9 @@ void split_vertex(SplitMesh& m, int32_t r, int32_t k, const int32_t* y, int32_t 
   const int32_t out_y1 = m.twin[first];           // y_1 -> k, outside the fan
   const int32_t in_yj = m.twin[last_in];          // k -> y_j, outside the fan
 
-  const int32_t a = static_cast<int32_t>(m.F.size());
-  m.F.push_back({r, k, y[0]});
-  m.F.push_back({r, y[j - 1], k});
+  m.F[a] = {r, k, y[0]};
+  m.F[a + 1] = {r, y[j - 1], k};
   const int32_t A = 3 * a, B = 3 * (a + 1);
-  m.twin.resize(m.twin.size() + 6);
   // A: r->k, k->y1, y1->r.  B: r->yj, yj->k, k->r.
   m.twin[A + 0] = B + 2;
   m.twin[B + 2] = A + 0;

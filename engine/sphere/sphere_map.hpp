@@ -77,4 +77,8 @@ SphereResult sphere_map(const TriMesh& mesh, const SphereOptions& opt, const Exe
 // tetrahedron's corners, oriented so that all faces are positive. S is indexed like F's vertex ids.
 void embed_tetrahedron(const std::vector<Tri>& F, std::vector<Vec3>& S);
 
+// Throws mm::InternalError naming the stage after which v is not a valid embedding: the sphere map
+// never returns an invalid one.
+void require_valid_sphere(const SphereValidity& v, const char* stage);
+
 }  // namespace mm
