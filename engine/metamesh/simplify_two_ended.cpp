@@ -161,8 +161,7 @@ class TwoEnded {
   // slivers are long, and each covered dozens of cells.)
   void rebuild_grids(int64_t faces) {
     grid_faces_ = faces;
-    for (int e = 0; e < 2; ++e) {
-      if (!check_[e]) continue;
+    both_ends([&](int e) {
       const double cell = mean_extent(e);
       const std::vector<Vec3>& P = P_[e];
       grid_[e].build(cell, static_cast<int32_t>(F_.size()), fdead_, [&](int32_t f, Vec3& lo, Vec3& hi) {
@@ -170,7 +169,17 @@ class TwoEnded {
         lo = P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]), hi = P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]);
       });
       grid_[e].reserve_inserted(3 * grid_[e].built());  // grids_stale() lets in twice the built entries, then a pass
-    }
+    });
+  }
+
+  // f(e) for each end whose intersections are checked (its grid), the two side by side.
+  template <class F>
+  void both_ends(const F& f) {
+    if (check_[0] && check_[1])
+      mm::parallel_invoke(exec_, [&] { f(0); }, [&] { f(1); });
+    else
+      for (int e = 0; e < 2; ++e)
+        if (check_[e]) f(e);
   }
 
   bool grids_stale(int64_t faces) const {
@@ -271,11 +280,11 @@ class TwoEnded {
         for (size_t i = lo; i < hi; ++i)
           if (outcome[i] == kAccepted) collapse(taken[i], scratch_[i]);
       });
-      for (size_t i = 0; i < taken.size(); ++i)
-        if (outcome[i] == kAccepted)
-          for (int e = 0; e < 2; ++e)
-            if (check_[e])
-              for (int32_t x : scratch_[i].fan) insert(e, x / 3, grid_[e]);
+      both_ends([&](int e) {  // each end's grid in pass order, the two side by side
+        for (size_t i = 0; i < taken.size(); ++i)
+          if (outcome[i] == kAccepted)
+            for (int32_t x : scratch_[i].fan) insert(e, x / 3, grid_[e]);
+      });
       lap(r.seconds_apply);
       dirty_.clear();
       again.clear();

@@ -59,8 +59,9 @@ struct TwoEndedReport {
   double max_error_source = 0.0, max_error_target = 0.0;  // largest attached-vertex distance, / diagonal
   double seconds = 0.0;
   // Of seconds, per phase of the passes: choosing the candidates (serial), checking them (parallel),
-  // applying the accepted ones (their conflicts and collapses parallel, the grid inserts serial),
-  // updating costs and requeueing (the costs and keys parallel), and building the grids (serial).
+  // applying the accepted ones (their conflicts and collapses parallel; the grid inserts in order, the
+  // two ends' grids side by side), updating costs and requeueing (the costs and keys parallel), and
+  // building the grids (the two ends side by side).
   double seconds_choose = 0.0, seconds_check = 0.0, seconds_apply = 0.0, seconds_requeue = 0.0,
          seconds_grids = 0.0;
 };
