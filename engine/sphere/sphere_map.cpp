@@ -2,7 +2,6 @@
 #include "engine/sphere/sphere_map.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <string>
 
 #include "engine/core/error.hpp"
@@ -18,7 +17,6 @@ nlohmann::json validity_json(const SphereValidity& v) {
   return {{"ok", v.ok()},           {"flipped", v.flipped},       {"degenerate", v.degenerate},
           {"off_sphere", v.off_sphere}, {"degree", v.degree}, {"first_bad_face", v.first_bad_face}};
 }
-
 
 // Coarse embedding by flattening (3.3.1/3.3.2) at decreasing coarse sizes. True on success.
 bool flatten_coarse(SimplifyResult& s, const SphereOptions& opt, const Exec& exec, std::vector<Vec3>& S,
