@@ -44,7 +44,7 @@ find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 add_library(cholmod INTERFACE)
 target_include_directories(cholmod INTERFACE ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(cholmod INTERFACE ${CHOLMOD_LIBRARY} gomp)  # libgomp: CHOLMOD's OpenMP runtime
+target_link_libraries(cholmod INTERFACE ${CHOLMOD_LIBRARY})
 find_package(TinyGLTF REQUIRED)      # the morph as glTF (engine/gltf)
 find_package(meshoptimizer REQUIRED) # glTF quantization; speed yardstick of the simplification benchmark
 find_package(LibArchive REQUIRED)    # the workbench's zip of the OBJ frames

@@ -1,12 +1,14 @@
 // The as-rigid-as-possible interpolation (engine/morph/rigid_path.hpp): ends reproduced, a rigid motion
 // interpolated as that motion, a 180-degree twist turning one way, a bent bar keeping its volume where eq.
 // (7) loses it, slivers survived, sheared faces unfolded, serial = parallel, the same bits for any thread
-// count.
+// count; and CHOLMOD's OpenMP regions run inline (engine/morph/sparse_cholesky.cpp).
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <cmath>
 #include <numbers>
+#include <thread>
 
 #include "engine/check/surface_defects.hpp"
 #include "engine/gen/shapes.hpp"
@@ -17,6 +19,8 @@
 #include "engine/morph/rigid_path.hpp"
 
 using namespace mm;
+
+extern "C" void GOMP_parallel(void (*fn)(void*), void* data, unsigned num_threads, unsigned flags);
 
 namespace {
 
@@ -309,4 +313,25 @@ TEST(RigidPath, FacesShearedInTheirOwnPlanesDoNotFoldTheMiddleFrames) {
   RigidOptions own;
   own.rings = 0;
   EXPECT_GT(middle_defects(own).first, 0);
+}
+
+// The GOMP_parallel that CHOLMOD's OpenMP regions bind to (the first in the global lookup) is
+// sparse_cholesky.cpp's, not libgomp's, and it runs a region's body once, on the calling thread, whatever
+// the number of threads asked. If the executable did not export it, libgomp's would come first.
+TEST(SparseCholesky, OpenMpRegionsBindToTheInlineRunnerAndRunOnceOnTheCallingThread) {
+  using Runner = void (*)(void (*)(void*), void*, unsigned, unsigned);
+  const auto bound = reinterpret_cast<Runner>(dlsym(RTLD_DEFAULT, "GOMP_parallel"));
+  ASSERT_NE(bound, nullptr);
+  EXPECT_EQ(bound, &GOMP_parallel);
+  struct Calls {
+    int count = 0;
+    std::thread::id on;
+  } calls;
+  bound([](void* d) {
+    auto& c = *static_cast<Calls*>(d);
+    ++c.count;
+    c.on = std::this_thread::get_id();
+  }, &calls, 4, 0);
+  EXPECT_EQ(calls.count, 1);
+  EXPECT_EQ(calls.on, std::this_thread::get_id());
 }

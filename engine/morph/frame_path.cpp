@@ -60,13 +60,15 @@ void sample_frames(const FramePath& path, int32_t frames, const Exec& exec,
     path.frames(t, V);
     for (int32_t i = lo; i < hi; ++i) sink(i, V[i - lo]);
   };
+  // Batches of frames: the rigid path reads its nodes once per batch.
+  const int32_t lanes = exec.serial ? 1 : tbb::this_task_arena::max_concurrency();
+  const int32_t size = std::clamp<int32_t>(frames / (2 * lanes), 1, 8);
+  const int32_t batches = (frames + size - 1) / size;
   if (exec.serial) {
     std::vector<std::vector<Vec3>> V;
-    for (int32_t i = 0; i < frames; ++i) batch(i, i + 1, V);
+    for (int32_t b = 0; b < batches; ++b) batch(b * size, std::min(frames, (b + 1) * size), V);
     return;
   }
-  const int32_t size = std::clamp<int32_t>(frames / (2 * tbb::this_task_arena::max_concurrency()), 1, 8);
-  const int32_t batches = (frames + size - 1) / size;
   mm::parallel_for(tbb::blocked_range<int32_t>(0, batches, 1), [&](const tbb::blocked_range<int32_t>& r) {
     thread_local std::vector<std::vector<Vec3>> V;  // reused from batch to batch
     for (int32_t b = r.begin(); b < r.end(); ++b) batch(b * size, std::min(frames, (b + 1) * size), V);

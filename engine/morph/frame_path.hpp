@@ -45,9 +45,10 @@ class FramePath {
 };
 
 // The frames i = 0 .. frames - 1 at t = i / (frames - 1) (one frame: t = 0), each handed to
-// sink(i, positions) once. The serial path computes them one by one in order; the parallel path in
-// batches of up to 8 (one pass over the rigid path's factor each) spread over the threads, calling sink
-// from the workers, in no set order. The positions are the same bits either way.
+// sink(i, positions) once, in batches of up to 8 (the rigid path reads its nodes once per batch). The
+// serial path computes the batches in order and calls sink in frame order; the parallel path spreads
+// them over the threads, calling sink from the workers, in no set order. The positions are the same bits
+// either way.
 void sample_frames(const FramePath& path, int32_t frames, const Exec& exec,
                    const std::function<void(int32_t, const std::vector<Vec3>&)>& sink);
 

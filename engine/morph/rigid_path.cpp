@@ -191,15 +191,15 @@ Mat3 rotation(const Vec3& a, double angle) {
 // The Poisson matrix over vertices 1..n-1 (vertex 0 pinned at the origin; the centroid is set after the
 // solve), lower triangle: each edge weighs the sum of its two halfedges' weights hw (halfedge i of face f
 // at 3 f + i), which setFromTriplets adds up. From the faces alone, so that the ordering need not wait
-// for the halfedges.
-Eigen::SparseMatrix<double> poisson_lower(const std::vector<Tri>& F, const std::vector<double>& hw, int32_t n) {
+// for the halfedges. With hw null, every halfedge weighs 1: the same pattern, for the ordering.
+Eigen::SparseMatrix<double> poisson_lower(const std::vector<Tri>& F, const double* hw, int32_t n) {
   std::vector<double> diag(n, 0.0);
   std::vector<Eigen::Triplet<double>> lower;
-  lower.reserve(hw.size() + n);
+  lower.reserve(3 * F.size() + n);
   for (size_t f = 0; f < F.size(); ++f)
     for (int i = 0; i < 3; ++i) {
       const int32_t a = F[f][i], b = F[f][(i + 1) % 3];
-      const double w = hw[3 * f + i];
+      const double w = hw ? hw[3 * f + i] : 1.0;
       diag[a] += w;
       diag[b] += w;
       if (a > 0 && b > 0) lower.emplace_back(std::max(a, b) - 1, std::min(a, b) - 1, -w);
@@ -298,7 +298,7 @@ Eigen::SparseMatrix<double> RigidPath::poisson_matrix(const std::vector<Vec3>& P
     const FaceWeights s = face_weights(p, q, opt.max_cot, opt.eps);
     for (int i = 0; i < 3; ++i) hw[3 * f + i] = s.w[i];
   }
-  return poisson_lower(F, hw, static_cast<int32_t>(P0.size()));
+  return poisson_lower(F, hw.data(), static_cast<int32_t>(P0.size()));
 }
 
 double RigidPath::mean_face_angle(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F,
@@ -350,31 +350,48 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
     throw Error("rigid interpolation: the two ends differ in size or the mesh is empty");
   face_.resize(m);
   std::vector<char> capped(m);
-  std::vector<double> weight(m), hw(3 * static_cast<size_t>(m)), area(m);
-  mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
-    for (int32_t f = lo; f < hi; ++f) {
-      const Tri& t = F[f];
-      const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};
-      const FaceWeights s = face_weights(p, q, opt.max_cot, opt.eps);
-      const double a0 = (p[1] - p[0]).cross(p[2] - p[0]).norm();
-      area[f] = (a0 + (q[1] - q[0]).cross(q[2] - q[0]).norm()) / 6.0;  // a third of both ends' areas
-      weight[f] = s.gamma * a0;
-      capped[f] = s.gamma < 1.0;
-      Face& fc = face_[f];
-      for (int i = 0; i < 3; ++i) fc.w[i] = hw[3 * f + i] = s.w[i];
-      fc.weightless = s.gamma == 0.0;
-    }
-  });
+  std::vector<double> weight(m), angle(m);
+  std::vector<Vec3> axis(m);
+  Eigen::SparseMatrix<double> A;
+  double order_seconds = 0.0, numeric_seconds = 0.0, rhs_seconds = 0.0;
+  // The ordering of the unknowns needs only the matrix's pattern, which the faces give: it runs beside
+  // the faces' weights, the matrix, the centroids' weights, and the faces' rotations and their unwinding.
+  // Then the numeric factor runs beside the right-hand sides of the nodes; then their solves.
+  mm::parallel_invoke(
+      exec,
+      [&] {
+        Timer timer;
+        chol_ = std::make_unique<SparseCholesky>(poisson_lower(F, nullptr, n), false);
+        order_seconds = timer.seconds();
+      },
+      [&] {
+        std::vector<double> hw(3 * static_cast<size_t>(m)), area(m);
+        mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
+          for (int32_t f = lo; f < hi; ++f) {
+            const Tri& t = F[f];
+            const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};
+            const FaceWeights s = face_weights(p, q, opt.max_cot, opt.eps);
+            const double a0 = (p[1] - p[0]).cross(p[2] - p[0]).norm();
+            area[f] = (a0 + (q[1] - q[0]).cross(q[2] - q[0]).norm()) / 6.0;  // a third of both ends' areas
+            weight[f] = s.gamma * a0;
+            capped[f] = s.gamma < 1.0;
+            Face& fc = face_[f];
+            for (int i = 0; i < 3; ++i) fc.w[i] = hw[3 * f + i] = s.w[i];
+            fc.weightless = s.gamma == 0.0;
+          }
+        });
+        A = poisson_lower(F, hw.data(), n);
+        mass_.assign(n, 0.0);
+        for (int32_t f = 0; f < m; ++f)
+          for (int32_t v : F[f]) mass_[v] += area[f];
+        face_rotations(P0, P1, F, weight, opt.rings, exec, angle, axis);
+        report_.unwound_faces = unwind_rotations(build_halfedges(F, n), capped, weight, angle, axis);
+      });
   report_.faces = m;
   for (int32_t f = 0; f < m; ++f) {
     report_.capped_faces += capped[f];
     report_.weightless_faces += face_[f].weightless;
   }
-
-  const Eigen::SparseMatrix<double> A = poisson_lower(F, hw, n);
-  mass_.assign(n, 0.0);
-  for (int32_t f = 0; f < m; ++f)
-    for (int32_t v : F[f]) mass_[v] += area[f];
   mass_sum_ = 0.0;
   c0_ = c1_ = Vec3::Zero();
   for (int32_t v = 0; v < n; ++v) {
@@ -384,39 +401,23 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
   }
   c0_ /= mass_sum_;
   c1_ /= mass_sum_;
-
-  // The ordering of the unknowns (from the matrix's pattern) beside the faces' rotations and their
-  // unwinding; then the numeric factor beside the right-hand sides of the nodes; then their solves.
-  std::vector<double> angle(m);
-  std::vector<Vec3> axis(m);
-  double order_seconds = 0.0, numeric_seconds = 0.0, rhs_seconds = 0.0;
-  mm::parallel_invoke(
-      exec,
-      [&] {
-        Timer timer;
-        chol_ = std::make_unique<SparseCholesky>(A, false);
-        order_seconds = timer.seconds();
-      },
-      [&] {
-        face_rotations(P0, P1, F, weight, opt.rings, exec, angle, axis);
-        report_.unwound_faces = unwind_rotations(build_halfedges(F, n), capped, weight, angle, axis);
-      });
   report_.factor_nonzeros = chol_->nonzeros();
   for (int32_t f = 0; f < m; ++f) {
     face_[f].angle = angle[f];
     face_[f].axis = axis[f];
     report_.max_angle = std::max(report_.max_angle, std::abs(angle[f]));
   }
-  // The faces kept in the order of the first unknown they touch: the right-hand sides then fill Y almost
-  // row by row instead of at random.
-  std::vector<int32_t> key(m), order(m);
+  // The faces kept in the order of the first unknown they touch (a counting sort, so ties stay in face
+  // order): the right-hand sides then fill Y almost row by row instead of at random.
+  std::vector<int32_t> key(m), order(m), start(static_cast<size_t>(n) + 2, 0);
   for (int32_t f = 0; f < m; ++f) {
     key[f] = n;
     for (int32_t v : F[f])
       if (v > 0) key[f] = std::min(key[f], chol_->position(v - 1));
+    ++start[key[f] + 1];
   }
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) { return key[a] != key[b] ? key[a] < key[b] : a < b; });
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  for (int32_t f = 0; f < m; ++f) order[start[key[f]]++] = f;
   std::vector<Face> faces(m);
   for (int32_t i = 0; i < m; ++i) {
     faces[i] = face_[order[i]];
@@ -511,30 +512,40 @@ void RigidPath::positions(const double* Y, const double* t, int32_t K, std::vect
   }
 }
 
-// The barycentric interpolant of the nodes at t (second form; Lobatto weights (-1)^j, halved at the ends).
-void RigidPath::interpolate(double t, std::vector<Vec3>& X) const {
-  const int32_t N = report_.nodes;
-  const auto hit = std::find(node_t_.begin(), node_t_.end(), t);
-  if (hit != node_t_.end()) {
-    X = node_X_[hit - node_t_.begin()];
-    return;
+// The barycentric interpolants of the nodes at the times t[k] (second form; Lobatto weights (-1)^j,
+// halved at the ends), into *X[k]: each block of the nodes is read once for all the frames. A frame's
+// element is the sum over the nodes in node order whatever the other frames, so its bits do not depend on
+// them.
+void RigidPath::interpolate(const std::vector<double>& t, const std::vector<std::vector<Vec3>*>& X) const {
+  const int32_t N = report_.nodes, K = static_cast<int32_t>(t.size());
+  std::vector<double> c(static_cast<size_t>(K) * (N + 1));
+  for (int32_t k = 0; k < K; ++k) {
+    double* ck = c.data() + static_cast<size_t>(k) * (N + 1);
+    double sum = 0.0;
+    for (int32_t j = 0; j <= N; ++j) {
+      ck[j] = ((j % 2) ? -1.0 : 1.0) * ((j == 0 || j == N) ? 0.5 : 1.0) / (t[k] - node_t_[j]);
+      sum += ck[j];
+    }
+    for (int32_t j = 0; j <= N; ++j) ck[j] /= sum;
   }
-  std::vector<double> c(N + 1);
-  double sum = 0.0;
-  for (int32_t j = 0; j <= N; ++j) {
-    c[j] = ((j % 2) ? -1.0 : 1.0) * ((j == 0 || j == N) ? 0.5 : 1.0) / (t - node_t_[j]);
-    sum += c[j];
+  const size_t size = 3 * P0_.size();
+  // The K frames' blocks together stay within about 96 KiB (the L2 cache).
+  const size_t block = std::max<size_t>(3 * 64, (12288 / std::max<size_t>(K, 1)) / 3 * 3);
+  std::vector<double*> x(K);
+  for (int32_t k = 0; k < K; ++k) {
+    X[k]->resize(P0_.size());
+    x[k] = X[k]->data()->data();
+    std::fill(x[k], x[k] + size, 0.0);
   }
-  for (double& cj : c) cj /= sum;
-  const size_t size = 3 * P0_.size(), block = 3 * 1024;  // a block of x stays in the L1 cache
-  X.resize(P0_.size());
-  double* x = X.data()->data();
-  std::fill(x, x + size, 0.0);
   for (size_t lo = 0; lo < size; lo += block) {
     const size_t hi = std::min(size, lo + block);
     for (int32_t j = 0; j <= N; ++j) {
-      const double cj = c[j], *y = node_X_[j].data()->data();
-      for (size_t i = lo; i < hi; ++i) x[i] += cj * y[i];
+      const double* y = node_X_[j].data()->data();
+      for (int32_t k = 0; k < K; ++k) {
+        const double cj = c[static_cast<size_t>(k) * (N + 1) + j];
+        double* __restrict xk = x[k];
+        for (size_t i = lo; i < hi; ++i) xk[i] += cj * y[i];
+      }
     }
   }
 }
@@ -542,24 +553,25 @@ void RigidPath::interpolate(double t, std::vector<Vec3>& X) const {
 void RigidPath::frames(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const {
   out.resize(t.size());
   std::vector<double> mid;
-  std::vector<size_t> at;
+  std::vector<std::vector<Vec3>*> at;
   for (size_t k = 0; k < t.size(); ++k) {
     if (t[k] == 0.0) {
       out[k] = P0_;
     } else if (t[k] == 1.0) {
       out[k] = P1_;
-    } else if (report_.nodes > 0) {
-      interpolate(t[k], out[k]);
+    } else if (const auto hit = std::find(node_t_.begin(), node_t_.end(), t[k]); hit != node_t_.end()) {
+      out[k] = node_X_[hit - node_t_.begin()];
     } else {
       mid.push_back(t[k]);
-      at.push_back(k);
+      at.push_back(&out[k]);
     }
   }
   if (mid.empty()) return;
+  if (report_.nodes > 0) return interpolate(mid, at);
   std::vector<std::vector<Vec3>> res(mid.size());
-  for (size_t k = 0; k < mid.size(); ++k) res[k].swap(out[at[k]]);
+  for (size_t k = 0; k < mid.size(); ++k) res[k].swap(*at[k]);
   solve(mid, res);
-  for (size_t k = 0; k < mid.size(); ++k) res[k].swap(out[at[k]]);
+  for (size_t k = 0; k < mid.size(); ++k) res[k].swap(*at[k]);
 }
 
 void RigidPath::solve(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const {

@@ -128,7 +128,7 @@ class RigidPath {
   // Adds the K frames' right-hand sides to Y: (n - 1) rows of 3 K, x of the K frames, then y, then z.
   void right_hand_sides(const double* t, int32_t K, double* Y) const;
   void positions(const double* Y, const double* t, int32_t K, std::vector<Vec3>* out) const;
-  void interpolate(double t, std::vector<Vec3>& X) const;
+  void interpolate(const std::vector<double>& t, const std::vector<std::vector<Vec3>*>& X) const;
   RigidReport report_;
 };
 

@@ -6,8 +6,20 @@
 
 #include "engine/core/error.hpp"
 
-// libgomp's (CHOLMOD's OpenMP runtime; declared here, as clang's resource directory may have no omp.h).
-extern "C" void omp_set_max_active_levels(int levels);
+// CHOLMOD's OpenMP regions, run inline. Debian 12's CHOLMOD (3.0.14) opens an OpenMP parallel region
+// (of 4 threads, its compiled-in CHOLMOD_OMP_NUM_THREADS) per supernode and per update of a supernode by
+// another. GOMP_parallel, GCC's entry point for `#pragma omp parallel`, is its only OpenMP call besides
+// omp_get_num_threads and omp_get_thread_num (`nm -D`), and no other library metamorph loads uses OpenMP.
+// On 2 cores beside TBB, teams of 4 made the factor slower than one thread; and even a team of one costs
+// libgomp a team start and a futex syscall at its end (1.6 us a region). This definition comes before
+// libgomp's in the dynamic symbol lookup (the executable's symbols come first), and runs each region's
+// body on the calling thread, as the one thread of its team: outside any libgomp team,
+// omp_get_thread_num() is 0 and omp_get_num_threads() 1, so each work-sharing loop takes all its
+// iterations. The factor of the 107k-vertex benchmark matrix took 0.78-0.93 s through libgomp with teams
+// of one, against 0.47-0.49 s so (BM_FactorPoisson, side by side).
+extern "C" void GOMP_parallel(void (*fn)(void*), void* data, unsigned /*num_threads*/, unsigned /*flags*/) {
+  fn(data);
+}
 
 namespace mm {
 
@@ -52,11 +64,6 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& lower, bool fa
     : f_(std::make_unique<Factor>()) {
   const int64_t n = lower.rows();
   const CholmodLower m(lower);
-  // CHOLMOD's supernodal factorization opens OpenMP regions of 4 threads (its compiled-in
-  // CHOLMOD_OMP_NUM_THREADS) per supernode. On 2 cores, beside TBB's threads, they made the factor of the
-  // 107k-vertex benchmark matrix 1.5 x slower than one thread (0.66-0.74 s against 0.43-0.51 s). metamorph
-  // runs no other OpenMP code: every OpenMP region runs on the thread that opens it.
-  omp_set_max_active_levels(0);
   cholmod_common& c = f_->common;
   cholmod_l_start(&c);
   c.print = 0;
