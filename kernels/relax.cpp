@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cassert>
+#include <thread>
 
 #include "kernels/predicates.hpp"
 
@@ -150,24 +151,70 @@ bool relax_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t 
   return false;
 }
 
+namespace {
+
+// The parallel path's schedule: every sweep's classes cut into chunks of rows, and all the (sweep, class,
+// chunk) items in one sequence that the threads claim in order (`next`). An item starts once every item
+// of the classes before its class is done: `done` counts the finished items, and an item of a later class
+// cannot finish before its own class may start, so done >= first (the class's first item) means that
+// items 0 .. first - 1 have all finished. So the classes run in order and a class's chunks side by side,
+// with no TBB loop per class (a small level's classes of 20 rows, a thousand sweeps of them, are too short
+// for one). Threads spin only on items already claimed by running threads, and a thread that arrives late
+// or not at all leaves the others to claim everything: no wait can deadlock.
+int64_t relax_in_pipeline(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p, const Exec& exec) {
+  struct Item {
+    int32_t lo, hi, first;  // rows order[lo .. hi); `first`: its class's first item within the sweep
+  };
+  std::vector<Item> items;
+  int64_t total = 0;
+  with_threads(exec, [&] {
+    const int32_t lanes = tbb::this_task_arena::max_concurrency();
+    for (size_t c = 0; c + 1 < g.class_offset.size(); ++c) {
+      const int32_t lo = g.class_offset[c], hi = g.class_offset[c + 1];
+      const int32_t chunk = std::clamp((hi - lo) / (4 * lanes), 8, 64);
+      const int32_t first = static_cast<int32_t>(items.size());
+      for (int32_t x = lo; x < hi; x += chunk) items.push_back({x, std::min(hi, x + chunk), first});
+    }
+    const int64_t per_sweep = static_cast<int64_t>(items.size()), count = per_sweep * p.sweeps;
+    std::atomic<int64_t> next{0}, done{0}, moves{0};
+    mm::parallel_for(tbb::blocked_range<int32_t>(0, lanes, 1), [&](const tbb::blocked_range<int32_t>& r) {
+      for (int32_t lane = r.begin(); lane < r.end(); ++lane) {
+        int64_t moved = 0;
+        for (int64_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < count;) {
+          const Item& it = items[i % per_sweep];
+          const int64_t first = i - i % per_sweep + it.first;
+          for (int spins = 0; done.load(std::memory_order_acquire) < first; ++spins)
+            if (spins > 64) std::this_thread::yield();
+          for (int32_t o = it.lo; o < it.hi; ++o) {
+            const int32_t row = g.order[o];
+            moved += relax_vertex(S, g.verts[row], &g.nbr[g.offset[row]], g.offset[row + 1] - g.offset[row], p);
+          }
+          done.fetch_add(1, std::memory_order_release);
+        }
+        moves.fetch_add(moved, std::memory_order_relaxed);
+      }
+    });
+    total = moves.load();
+  });
+  return total;
+}
+
+}  // namespace
+
 int64_t relax_sphere(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p, const Exec& exec) {
   assert(g.offset.size() == g.verts.size() + 1 && g.order.size() == g.verts.size() && !g.class_offset.empty() &&
          g.class_offset.back() == static_cast<int32_t>(g.verts.size()) && "color_relax_graph first");
   assert(p.target != RelaxTarget::Area || (p.V3 && p.V3->size() == S.size()));
-  // Moves counted per range, not in a per-row array that the tasks of a class would all write into.
-  std::atomic<int64_t> total{0};
-  for (int32_t sweep = 0; sweep < p.sweeps; ++sweep) {
-    // Rows of one class are pairwise non-adjacent: each move reads only its ring (other classes).
-    for_each_color_class(g, exec, [&](int32_t lo, int32_t hi) {
-      int64_t moved = 0;
-      for (int32_t o = lo; o < hi; ++o) {
-        const int32_t i = g.order[o];
-        moved += relax_vertex(S, g.verts[i], &g.nbr[g.offset[i]], g.offset[i + 1] - g.offset[i], p);
-      }
-      total.fetch_add(moved, std::memory_order_relaxed);
-    });
-  }
-  return total.load();
+  // Rows of one class are pairwise non-adjacent: each move reads only its ring (other classes), so a
+  // class's rows may move in any order, or side by side.
+  if (!exec.serial) return relax_in_pipeline(S, g, p, exec);
+  int64_t total = 0;
+  for (int32_t sweep = 0; sweep < p.sweeps; ++sweep)
+    for (int32_t o = 0; o < static_cast<int32_t>(g.order.size()); ++o) {
+      const int32_t i = g.order[o];
+      total += relax_vertex(S, g.verts[i], &g.nbr[g.offset[i]], g.offset[i + 1] - g.offset[i], p);
+    }
+  return total;
 }
 
 }  // namespace mm

@@ -63,7 +63,9 @@ struct RelaxParams {
   int32_t max_halvings = 10;               // step halvings before a move is given up
 };
 
-// Runs the sweeps over g; returns the number of accepted moves. S must be a valid embedding on g.
+// Runs the sweeps over g; returns the number of accepted moves. S must be a valid embedding on g. The
+// parallel path cuts each class into chunks that the threads claim in order, class after class, without
+// a TBB loop per class (relax.cpp): a small level's thousand sweeps divide too.
 int64_t relax_sphere(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p, const Exec& exec);
 
 // One move of vertex v with ring ring[0..d) (serial use, e.g. local repair). Returns true if it moved.

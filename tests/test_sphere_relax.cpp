@@ -1,5 +1,5 @@
-// Sphere relaxation: serial reference and TBB path bitwise equal, proper colouring, validity kept,
-// deterministic whole stage.
+// Sphere relaxation: serial reference and TBB path bitwise equal (a small level's many sweeps too),
+// proper colouring, validity kept, deterministic whole stage.
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
@@ -68,6 +68,29 @@ TEST(Relax, SerialAndParallelBitwiseEqualAndValid) {
     EXPECT_GT(ma, 0);
     for (size_t v = 0; v < a.size(); ++v) ASSERT_EQ(a[v], b[v]) << v;
     EXPECT_TRUE(validate_sphere_embedding(a, m.F, Exec{}).ok());
+  }
+}
+
+// A small level relaxed for many sweeps, as the replay's first levels are (budget / vertices sweeps):
+// the parallel path's classes of about 25 rows are cut into chunks that the threads share, class after
+// class, and the result is the serial one bitwise on 1, 2 and 3 threads.
+TEST(Relax, SmallLevelWithManySweepsIsBitwiseTheSerialOneOnOneTwoAndThreeThreads) {
+  const TriMesh m = normalized(make_irregular(make_icosphere(2), 4));
+  const SphereResult base = unrelaxed(m);
+  const RelaxGraph g = graph_of(m);
+  ASSERT_LT(g.verts.size(), 200u);
+  RelaxParams p;
+  p.sweeps = 300;
+  p.target = RelaxTarget::Area;
+  p.V3 = &m.V;
+  std::vector<Vec3> serial = base.S;
+  const int64_t moves = relax_sphere(serial, g, p, Exec{true, 0});
+  EXPECT_GT(moves, 1000);
+  EXPECT_TRUE(validate_sphere_embedding(serial, m.F, Exec{}).ok());
+  for (int threads : {1, 2, 3}) {
+    std::vector<Vec3> S = base.S;
+    EXPECT_EQ(relax_sphere(S, g, p, Exec{false, threads}), moves) << threads << " threads";
+    EXPECT_EQ(S, serial) << threads << " threads";
   }
 }
 
