@@ -47,12 +47,17 @@ inline bool star_positive(const Vec3& x, const std::vector<Vec3>& S, const int32
   return true;
 }
 
+// Twice the 3D area of face (v, a, b): the weight of the Area target.
+inline double face_area3(const std::vector<Vec3>& V, int32_t v, int32_t a, int32_t b) {
+  return (V[a] - V[v]).cross(V[b] - V[v]).norm();
+}
+
 // Uniform: the ring centroid. Area: in the gnomonic (central) projection onto the tangent plane at v,
 // where the star's edges stay straight and face areas are linear in the position q of v, the
 // least-squares q giving each face (v, a_i, a_i+1) its share of the star's area proportional to its 3D
 // area, regularized toward the ring centroid (the uniform target where the projection is unsafe).
 inline void target_of(const std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d,
-                      const RelaxParams& p, Vec3& t) {
+                      const RelaxParams& p, const double* area3, Vec3& t) {
   t = Vec3::Zero();
   for (int32_t i = 0; i < d; ++i) t += S[ring[i]];
   if (p.target == RelaxTarget::Uniform) return;
@@ -72,8 +77,7 @@ inline void target_of(const std::vector<Vec3>& S, int32_t v, const int32_t* ring
     py[i] = a.dot(e2) / h;
     cx += px[i];
     cy += py[i];
-    const int32_t b = ring[i + 1 == d ? 0 : i + 1];
-    w[i] = (V[ring[i]] - V[v]).cross(V[b] - V[v]).norm();
+    w[i] = area3 ? area3[i] : face_area3(V, v, ring[i], ring[i + 1 == d ? 0 : i + 1]);
     wsum += w[i];
   }
   cx /= d;
@@ -119,31 +123,37 @@ inline double face_quality(const Vec3& x, const Vec3& a, const Vec3& b) {
 }
 
 // No face of the star becomes a sliver, and none already below the floor gets worse: floor_i =
-// min(quality before the move, kSliver). Per face, so that one sliver in a star does not license others
-// (with a star-wide floor, slivers spread over many sweeps until stars go numerically flat).
-inline bool keeps_quality(const Vec3& c, const std::vector<Vec3>& S, const int32_t* ring, int32_t d,
-                          const double* floor) {
-  for (int32_t i = 0; i < d; ++i)
-    if (!(face_quality(c, S[ring[i]], S[ring[i + 1 == d ? 0 : i + 1]]) >= floor[i])) return false;
+// min(quality before the move at x, kSliver). Per face, so that one sliver in a star does not license
+// others (with a star-wide floor, slivers spread over many sweeps until stars go numerically flat). A
+// quality of at least kSliver is at least the floor, so floor_i is computed (into floor, kept from try to
+// try; negative: not yet) only for a face that would fall below kSliver.
+inline bool keeps_quality(const Vec3& c, const Vec3& x, const std::vector<Vec3>& S, const int32_t* ring, int32_t d,
+                          double* floor) {
+  for (int32_t i = 0; i < d; ++i) {
+    const Vec3 &a = S[ring[i]], &b = S[ring[i + 1 == d ? 0 : i + 1]];
+    const double q = face_quality(c, a, b);
+    if (q >= kSliver) continue;
+    if (floor[i] < 0.0) floor[i] = std::min(face_quality(x, a, b), kSliver);
+    if (!(q >= floor[i])) return false;
+  }
   return true;
 }
 
-}  // namespace
-
-bool relax_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d, const RelaxParams& p) {
+// relax_vertex, with the Area target's face weights precomputed (area3, or null).
+bool move_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d, const RelaxParams& p,
+                 const double* area3) {
   constexpr int32_t kMax = 64;
   if (d > kMax) return false;  // such hubs keep their place
   const Vec3 x = S[v];
   Vec3 t;
-  target_of(S, v, ring, d, p, t);
+  target_of(S, v, ring, d, p, area3, t);
   t = snap_to_sphere(t);
   double floor[kMax];
-  for (int32_t i = 0; i < d; ++i)
-    floor[i] = std::min(face_quality(x, S[ring[i]], S[ring[i + 1 == d ? 0 : i + 1]]), kSliver);
+  std::fill(floor, floor + d, -1.0);
   double step = 1.0;
   for (int32_t halvings = 0; halvings < p.max_halvings; ++halvings, step *= 0.5) {
     const Vec3 c = step == 1.0 ? t : snap_to_sphere(x + step * (t - x));
-    if (c != x && keeps_quality(c, S, ring, d, floor) && star_positive(c, S, ring, d)) {
+    if (c != x && keeps_quality(c, x, S, ring, d, floor) && star_positive(c, S, ring, d)) {
       S[v] = c;
       return true;
     }
@@ -151,7 +161,22 @@ bool relax_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t 
   return false;
 }
 
-namespace {
+// The Area target's face weights of every row's ring (at g.nbr's indices): they depend on the 3D mesh
+// alone, so they are computed once per call instead of once per sweep. Empty for the Uniform target.
+std::vector<double> ring_areas(const RelaxGraph& g, const RelaxParams& p, const Exec& exec) {
+  std::vector<double> w;
+  if (p.target != RelaxTarget::Area) return w;
+  w.resize(g.nbr.size());
+  const int32_t n = static_cast<int32_t>(g.verts.size());
+  mm::for_range(exec, int32_t(0), n, 1024, [&](int32_t lo, int32_t hi) {
+    for (int32_t i = lo; i < hi; ++i) {
+      const int32_t *ring = &g.nbr[g.offset[i]], d = g.offset[i + 1] - g.offset[i];
+      for (int32_t k = 0; k < d; ++k)
+        w[g.offset[i] + k] = face_area3(*p.V3, g.verts[i], ring[k], ring[k + 1 == d ? 0 : k + 1]);
+    }
+  });
+  return w;
+}
 
 // The parallel path's schedule: every sweep's classes cut into chunks of rows, and all the (sweep, class,
 // chunk) items in one sequence that the threads claim in order (`next`). An item starts once every item
@@ -161,7 +186,8 @@ namespace {
 // with no TBB loop per class (a small level's classes of 20 rows, a thousand sweeps of them, are too short
 // for one). Threads spin only on items already claimed by running threads, and a thread that arrives late
 // or not at all leaves the others to claim everything: no wait can deadlock.
-int64_t relax_in_pipeline(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p, const Exec& exec) {
+int64_t relax_in_pipeline(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p,
+                          const std::vector<double>& area3, const Exec& exec) {
   struct Item {
     int32_t lo, hi, first;  // rows order[lo .. hi); `first`: its class's first item within the sweep
   };
@@ -187,7 +213,8 @@ int64_t relax_in_pipeline(std::vector<Vec3>& S, const RelaxGraph& g, const Relax
             if (spins > 64) std::this_thread::yield();
           for (int32_t o = it.lo; o < it.hi; ++o) {
             const int32_t row = g.order[o];
-            moved += relax_vertex(S, g.verts[row], &g.nbr[g.offset[row]], g.offset[row + 1] - g.offset[row], p);
+            moved += move_vertex(S, g.verts[row], &g.nbr[g.offset[row]], g.offset[row + 1] - g.offset[row], p,
+                                 area3.empty() ? nullptr : &area3[g.offset[row]]);
           }
           done.fetch_add(1, std::memory_order_release);
         }
@@ -201,18 +228,24 @@ int64_t relax_in_pipeline(std::vector<Vec3>& S, const RelaxGraph& g, const Relax
 
 }  // namespace
 
+bool relax_vertex(std::vector<Vec3>& S, int32_t v, const int32_t* ring, int32_t d, const RelaxParams& p) {
+  return move_vertex(S, v, ring, d, p, nullptr);
+}
+
 int64_t relax_sphere(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p, const Exec& exec) {
   assert(g.offset.size() == g.verts.size() + 1 && g.order.size() == g.verts.size() && !g.class_offset.empty() &&
          g.class_offset.back() == static_cast<int32_t>(g.verts.size()) && "color_relax_graph first");
   assert(p.target != RelaxTarget::Area || (p.V3 && p.V3->size() == S.size()));
   // Rows of one class are pairwise non-adjacent: each move reads only its ring (other classes), so a
   // class's rows may move in any order, or side by side.
-  if (!exec.serial) return relax_in_pipeline(S, g, p, exec);
+  const std::vector<double> area3 = ring_areas(g, p, exec);
+  if (!exec.serial) return relax_in_pipeline(S, g, p, area3, exec);
   int64_t total = 0;
   for (int32_t sweep = 0; sweep < p.sweeps; ++sweep)
     for (int32_t o = 0; o < static_cast<int32_t>(g.order.size()); ++o) {
       const int32_t i = g.order[o];
-      total += relax_vertex(S, g.verts[i], &g.nbr[g.offset[i]], g.offset[i + 1] - g.offset[i], p);
+      total += move_vertex(S, g.verts[i], &g.nbr[g.offset[i]], g.offset[i + 1] - g.offset[i], p,
+                           area3.empty() ? nullptr : &area3[g.offset[i]]);
     }
   return total;
 }
