@@ -26,8 +26,10 @@ struct RelaxGraph {
 // Runs body(lo, hi) on the ranges of g.order of each colour class in turn: serially, or split over TBB
 // tasks within a class (rows of one class are pairwise non-adjacent, so moves that read only their ring
 // give the same result either way). A class of fewer than kMinParallelClass rows runs in one call on
-// the parallel path too: a small level's sweeps are too short to divide (the horse's 85-vertex level,
-// 1,000 sweeps of 6 classes of about 15 rows, took 0.056 s in TBB loops against 0.047 s serially).
+// the parallel path too: a TBB loop over it costs more than it saves (the horse's 85-vertex level,
+// 1,000 sweeps of 6 classes of about 15 rows, took 0.056 s in TBB loops against 0.047 s serially). The
+// warp's relaxation runs on this; relax_sphere has its own schedule (relax.cpp), which divides small
+// classes too.
 constexpr int32_t kMinParallelClass = 256;
 template <class Body>
 void for_each_color_class(const RelaxGraph& g, const Exec& exec, Body&& body) {
