@@ -154,15 +154,18 @@ class TwoEnded {
     rebuild_grids(static_cast<int64_t>(F_.size()));
   }
 
-  // Grids of the live faces with cells of the live faces' mean box extent (their longest box side),
+  // Grids of the live faces with cells of 4 x the live faces' mean box extent (their longest box side),
   // built again whenever the mesh has lost a third of its faces since, or the entries inserted since
   // outnumber twice the entries built, so that neither the cells outgrow the faces nor old entries pile
-  // up. (Cells of the mean edge length, from the area, were 1.5 x slower on cow -> horse: the overlay's
-  // slivers are long, and each covered dozens of cells.)
+  // up. A query is a fan's box, a few faces wide: cells of one face's extent made it visit up to 27
+  // cells, each a hash probe and a cache miss, and listed every face in several cells; 3 x to 4 x took
+  // 0.71-0.83 of that time (bench_metamesh_two_ended) and about half on the presimplification of a
+  // 700k-vertex input, 6 x no less. (Cells of the mean edge length, from the area, were 1.5 x slower
+  // still on cow -> horse: the overlay's slivers are long, and each covered dozens of cells.)
   void rebuild_grids(int64_t faces) {
     grid_faces_ = faces;
     both_ends([&](int e) {
-      const double cell = mean_extent(e);
+      const double cell = 4.0 * mean_extent(e);
       const std::vector<Vec3>& P = P_[e];
       grid_[e].build(cell, static_cast<int32_t>(F_.size()), fdead_, [&](int32_t f, Vec3& lo, Vec3& hi) {
         const Tri& t = F_[f];
