@@ -156,12 +156,14 @@ class TwoEnded {
 
   // Grids of the live faces with cells of 4 x the live faces' mean box extent (their longest box side),
   // built again whenever the mesh has lost a third of its faces since, or the entries inserted since
-  // outnumber twice the entries built, so that neither the cells outgrow the faces nor old entries pile
-  // up. A query is a fan's box, a few faces wide: cells of one face's extent made it visit up to 27
-  // cells, each a hash probe and a cache miss, and listed every face in several cells; 3 x to 4 x took
+  // outnumber half the entries built, so that neither the cells outgrow the faces nor old entries pile
+  // up. A query is a fan's box, a few faces wide. Cells of one face's extent made it visit up to 27
+  // cells, each a hash probe and a cache miss, and listed every face in several cells: 3 x to 4 x took
   // 0.71-0.83 of that time (bench_metamesh_two_ended) and about half on the presimplification of a
-  // 700k-vertex input, 6 x no less. (Cells of the mean edge length, from the area, were 1.5 x slower
-  // still on cow -> horse: the overlay's slivers are long, and each covered dozens of cells.)
+  // 700k-vertex input, 6 x no less. The inserted entries are chains, a cache miss each: letting in twice
+  // the built entries took a fifth more time there, a quarter no less. (Cells of the mean edge length,
+  // from the area, were 1.5 x slower still on cow -> horse: the overlay's slivers are long, and each
+  // covered dozens of cells.)
   void rebuild_grids(int64_t faces) {
     grid_faces_ = faces;
     both_ends([&](int e) {
@@ -171,7 +173,7 @@ class TwoEnded {
         const Tri& t = F_[f];
         lo = P[t[0]].cwiseMin(P[t[1]]).cwiseMin(P[t[2]]), hi = P[t[0]].cwiseMax(P[t[1]]).cwiseMax(P[t[2]]);
       });
-      grid_[e].reserve_inserted(3 * grid_[e].built());  // grids_stale() lets in twice the built entries, then a pass
+      grid_[e].reserve_inserted(grid_[e].built());  // grids_stale() lets in half the built entries, then a pass
     });
   }
 
@@ -188,7 +190,7 @@ class TwoEnded {
   bool grids_stale(int64_t faces) const {
     if (3 * faces < 2 * grid_faces_) return true;
     for (int e = 0; e < 2; ++e)
-      if (grid_[e].inserted() > 2 * grid_[e].built()) return true;
+      if (2 * grid_[e].inserted() > grid_[e].built()) return true;
     return false;
   }
 
