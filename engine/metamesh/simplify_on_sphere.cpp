@@ -21,7 +21,7 @@ SphereSimplified simplify_on_sphere(const TriMesh& mesh, const std::vector<Vec3>
   Overlay self;  // the mesh as the overlay of itself with itself
   self.F = mesh.F;
   self.S = S;
-  self.source_pos = self.target_pos = mesh.V;
+  self.source_pos = mesh.V;  // one-ended: the target end is not read, and is the source end on return
   self.source_vertex.resize(n);
   std::iota(self.source_vertex.begin(), self.source_vertex.end(), 0);
   self.target_vertex = self.source_vertex;
@@ -64,6 +64,8 @@ std::vector<TwoEndedPoint> removed_points(const SphereSimplified& a, const TriMe
                                           bool a_is_source, const Exec& exec) {
   std::vector<Vec3> s;
   std::vector<int32_t> removed;
+  const size_t count = a.kept.size() - a.input.size();  // sized at once: doubling would hold two copies
+  s.reserve(count), removed.reserve(count);
   for (int32_t x = 0; x < static_cast<int32_t>(a.kept.size()); ++x)
     if (a.kept[x] < 0) removed.push_back(x), s.push_back(S_a[x]);
   {

@@ -98,7 +98,7 @@ class TwoEnded {
     for (int32_t i = 0; i < n; ++i) inv[order_[i]] = i;
     S_.resize(n);
     for (int32_t i = 0; i < n; ++i) S_[i] = o.S[order_[i]];
-    for (int e = 0; e < 2; ++e) {
+    for (int e = 0; e < ends_; ++e) {  // one-ended: the target end is the source end, never read
       const std::vector<Vec3>& P = e ? o.target_pos : o.source_pos;
       Vec3 lo = P[0], hi = P[0];
       for (const Vec3& p : P) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -319,14 +319,14 @@ class TwoEnded {
         again.push_back(v);
         around(v, [&](int32_t x) {
           for (const int32_t y : {x, twin_[x]})  // once each: two kept vertices may be neighbours
-            if (hmark_[y] != tick_) hmark_[y] = tick_, dirty_.push_back(y);
+            if (!hmark_[y]) hmark_[y] = 1, dirty_.push_back(y);
           again.push_back(to(x));
         });
       }
       mm::for_range(exec_, size_t{0}, dirty_.size(), 4096, [&](size_t lo, size_t hi) {
         for (size_t i = lo; i < hi; ++i) cost_[dirty_[i]] = cost_of(dirty_[i]);
       });
-      for (int32_t h : dirty_) refused_[h] = 0;
+      for (int32_t h : dirty_) refused_[h] = 0, hmark_[h] = 0;
       ++tick_;
       open.clear();
       for (int32_t v : again)
@@ -364,7 +364,7 @@ class TwoEnded {
   // Writes the result into o (vertices in their overlay order, faces in face order).
   void finish(Overlay& o, TwoEndedReport& r) const {
     const int32_t n = static_cast<int32_t>(order_.size());
-    std::vector<int32_t> keep(o.S.size(), -1);
+    std::vector<int32_t> keep(n, -1);
     for (int32_t i = 0; i < n; ++i)
       if (out_[i] >= 0) keep[order_[i]] = 0;
     int32_t m = 0;
@@ -375,18 +375,26 @@ class TwoEnded {
         if (keep[v] >= 0) a[keep[v]] = a[v];
       a.resize(m);
     };
-    compact(o.S), compact(o.source_pos), compact(o.target_pos), compact(o.source_vertex), compact(o.target_vertex);
+    compact(o.source_pos), compact(o.source_vertex), compact(o.target_vertex);
+    o.S.resize(m);  // released once S_ held its copy: rebuilt from S_, the same bits
+    for (int32_t i = 0; i < n; ++i)
+      if (out_[i] >= 0) o.S[keep[order_[i]]] = S_[i];
+    if (ends_ == 2)
+      compact(o.target_pos);
+    else
+      o.target_pos = o.source_pos;
     o.F.clear();
     for (size_t f = 0; f < F_.size(); ++f)
       if (!fdead_[f]) o.F.push_back({keep[order_[F_[f][0]]], keep[order_[F_[f][1]]], keep[order_[F_[f][2]]]});
     for (int32_t f = 0; f < static_cast<int32_t>(F_.size()); ++f)
       for (int32_t p = head_[f]; p >= 0; p = pnext_[p]) {
         const Tri& t = F_[f];
-        for (int e = 0; e < 2; ++e) {
+        for (int e = 0; e < ends_; ++e) {
           double& worst = e ? r.max_error_target : r.max_error_source;
-          worst = std::max(worst, std::sqrt(point_triangle_distance2(pts_[p].p[e], P_[e][t[0]], P_[e][t[1]], P_[e][t[2]])));
+          worst = std::max(worst, std::sqrt(point_triangle_distance2(pts_p_[e][p], P_[e][t[0]], P_[e][t[1]], P_[e][t[2]])));
         }
       }
+    if (ends_ == 1) r.max_error_target = r.max_error_source;
     r.vertices = m;
     r.faces = static_cast<int64_t>(o.F.size());
   }
@@ -429,12 +437,10 @@ class TwoEnded {
   // sphere midpoint projects to the chord midpoint), so a face cutting across an input crease is
   // measured there. An edge is flat at an end when its two faces' normals agree to 1e-9 there (both
   // well-shaped: a sliver's normal is noise). Stored in Morton order of their sphere positions, so the
-  // points of a face are mostly memory neighbours.
+  // points of a face are mostly memory neighbours. Their sphere and end positions are kept apart, and a
+  // one-ended run keeps one end.
   void attach_points() {
     const int32_t n = static_cast<int32_t>(S_.size());
-    std::vector<Point> all(n);
-    std::vector<int32_t> face(n, -1);
-    for (int32_t v = 0; v < n; ++v) all[v] = Point{S_[v], {P_[0][v], P_[1][v]}};
     const int32_t nh = static_cast<int32_t>(twin_.size());
     std::vector<uint8_t> bent(nh, 0);
     mm::for_range(exec_, int32_t{0}, nh, 8192, [&](int32_t lo, int32_t hi) {
@@ -447,38 +453,49 @@ class TwoEnded {
         bent[h] = !flat;
       }
     });
-    for (int32_t h = 0; h < nh; ++h) {
-      if (!bent[h]) continue;
-      const int32_t x = from(h), y = to(h);
-      all.push_back(Point{snap_to_sphere(S_[x] + S_[y]), {0.5 * (P_[0][x] + P_[0][y]), 0.5 * (P_[1][x] + P_[1][y])}});
-      face.push_back(h / 3);
-    }
+    // The caller's points' faces first, so that their queries and locations are gone before the rest
+    // is built; then every point's sphere position (for the order), and its end positions read from
+    // where they come from as the points are placed: no copy of the inputs is held beside them.
+    std::vector<int32_t> caller_face(opt_.points.size());
     if (!opt_.points.empty()) {  // the caller's points, attached to the face holding them on the sphere
       const SphereLocator locator(S_, F_);
       std::vector<Vec3> q(opt_.points.size());
       for (size_t i = 0; i < q.size(); ++i) q[i] = opt_.points[i].s;
       std::vector<Location> at;
       locate(locator, q, at, exec_);
-      for (size_t i = 0; i < q.size(); ++i) {
-        const TwoEndedPoint& x = opt_.points[i];
-        all.push_back(Point{x.s, {(x.p[0] - centre_[0]) / diag_[0], (x.p[1] - centre_[1]) / diag_[1]}});
-        face.push_back(at[i].face);
-      }
+      for (size_t i = 0; i < q.size(); ++i) caller_face[i] = at[i].face;
     }
-    std::vector<Vec3> where(all.size());
-    for (size_t i = 0; i < all.size(); ++i) where[i] = all[i].s;
-    const std::vector<int32_t> order = spatial_order(where, std::vector<uint8_t>(all.size(), 1));
-    pts_.resize(all.size());
+    std::vector<int32_t> mid;  // the bent halfedges
+    mid.reserve(std::count(bent.begin(), bent.end(), 1));
+    for (int32_t h = 0; h < nh; ++h)
+      if (bent[h]) mid.push_back(h);
+    const int32_t nb = static_cast<int32_t>(mid.size());
+    const size_t m = n + mid.size() + opt_.points.size();
+    std::vector<Vec3> all_s;
+    all_s.reserve(m);  // at once: growing by doubling would hold two copies at a time
+    all_s.assign(S_.begin(), S_.end());
+    for (int32_t h : mid) all_s.push_back(snap_to_sphere(S_[from(h)] + S_[to(h)]));
+    for (const TwoEndedPoint& x : opt_.points) all_s.push_back(x.s);
+    auto end_position = [&](int e, int32_t i) -> Vec3 {
+      if (i < n) return P_[e][i];
+      if (i < n + nb) return 0.5 * (P_[e][from(mid[i - n])] + P_[e][to(mid[i - n])]);
+      return (opt_.points[i - n - nb].p[e] - centre_[e]) / diag_[e];
+    };
+    const std::vector<int32_t> order = spatial_order(all_s, std::vector<uint8_t>(m, 1));
+    pts_s_.resize(m);
+    for (int e = 0; e < ends_; ++e) pts_p_[e].resize(m);
     vpt_.assign(n, -1);
     head_.assign(F_.size(), -1);
-    pnext_.assign(all.size(), -1);
+    pnext_.assign(m, -1);
     for (int32_t k = 0; k < static_cast<int32_t>(order.size()); ++k) {
       const int32_t i = order[k];
-      pts_[k] = all[i];
+      pts_s_[k] = all_s[i];
+      for (int e = 0; e < ends_; ++e) pts_p_[e][k] = end_position(e, i);
+      const int32_t f = i < n ? -1 : i < n + nb ? mid[i - n] / 3 : caller_face[i - n - nb];
       if (i < n) vpt_[i] = k;
-      if (face[i] >= 0) {
-        pnext_[k] = head_[face[i]];
-        head_[face[i]] = k;
+      if (f >= 0) {
+        pnext_[k] = head_[f];
+        head_[f] = k;
       }
     }
   }
@@ -625,19 +642,19 @@ class TwoEnded {
     }
     s.moved.clear();
     auto attach = [&](int32_t p) {
-      const Point& pt = pts_[p];
+      const Vec3& ps = pts_s_[p];
       int32_t face = -1;
-      double s0 = pt.s.dot(s.spoke[0]);
+      double s0 = ps.dot(s.spoke[0]);
       for (int32_t i = 0; i < j && face < 0; ++i) {
-        const double s1 = pt.s.dot(s.spoke[i + 1]);
+        const double s1 = ps.dot(s.spoke[i + 1]);
         if (s0 >= 0 && s1 <= 0) face = i;
         s0 = s1;
       }
-      if (face < 0) face = best_wedge(pt.s, s.spoke);  // rounding at a spoke
+      if (face < 0) face = best_wedge(ps, s.spoke);  // rounding at a spoke
       const int32_t a = to(s.fan[face]), b = to(next(s.fan[face]));
       for (int e = 0; e < ends_; ++e) {
         // The plane distance, which is the triangle distance when the point projects inside.
-        const Vec3 &p0 = P_[e][v], &p1 = P_[e][a], &p2 = P_[e][b], &x = pt.p[e];
+        const Vec3 &p0 = P_[e][v], &p1 = P_[e][a], &p2 = P_[e][b], &x = pts_p_[e][p];
         const double d = s.plane[e][face].dot(x - p0);
         if (d * d > tol2) return false;
         const Vec3* side = &s.side[e][3 * face];
@@ -845,10 +862,6 @@ class TwoEnded {
     for (int e = 0; e < ends_; ++e) Q_[e][v].add(Q_[e][u]);
   }
 
-  struct Point {
-    Vec3 s, p[2];  // sphere, source end, target end
-  };
-
   const TwoEndedOptions& opt_;
   const Exec& exec_;
   const int ends_;                   // the ends checked: 1 when one_ended
@@ -856,17 +869,18 @@ class TwoEnded {
   Vec3 centre_[2];                   // each end's bounding-box centre and diagonal: P_ = (p - centre) / diag
   double diag_[2] = {1.0, 1.0};
   std::vector<int32_t> order_;  // internal vertex -> overlay vertex
-  std::vector<Vec3> S_, P_[2];  // sphere; both ends, centred and divided by their bbox diagonal
+  std::vector<Vec3> S_, P_[2];  // sphere; the ends (one when one-ended), centred and divided by their bbox diagonal
   std::vector<Quadric> Q_[2];
   double length_[2] = {0, 0};
   std::vector<Tri> F_;
   std::vector<int32_t> twin_, out_, deg_, head_, pnext_, vpt_, dirty_;
   std::vector<uint8_t> fdead_, pinned_, refused_;
-  std::vector<uint32_t> cost_, mark_, hmark_;
+  std::vector<uint32_t> cost_, mark_;
+  std::vector<uint8_t> hmark_;  // halfedges in dirty_, cleared once their costs are new
   uint32_t tick_ = 0;
   // The min-heap of (cost bits << 32 | halfedge); each vertex's live key; push()'s keys.
   std::vector<uint64_t> heap_, queued_, keys_;
-  std::vector<Point> pts_;
+  std::vector<Vec3> pts_s_, pts_p_[2];  // the points: sphere; source end, target end (two-ended only)
   FaceGrid grid_[2];                        // per end: the live faces
   // find_conflicts(): the pass's accepted candidates, their fan boxes, their sweep order, the pairs
   std::vector<int32_t> accepted_, sweep_, groups_;
@@ -892,6 +906,9 @@ TwoEndedReport simplify_two_ended(Overlay& o, const TwoEndedOptions& opt, const 
   TwoEndedReport r;
   r.vertices_before = static_cast<int64_t>(o.S.size());
   TwoEnded s(o, opt, exec);
+  // Copied into s, and written again by finish(): not held through the run.
+  std::vector<Tri>().swap(o.F);
+  std::vector<Vec3>().swap(o.S);
   s.run(r);
   s.finish(o, r);
   r.seconds = t.seconds();

@@ -45,8 +45,8 @@ struct TwoEndedOptions {
   int32_t rounds = 2;           // retries of every refused candidate once none is left
   bool check_intersections[2] = {true, true};  // the exact intersection check, per end (source, target)
   std::vector<int32_t> pinned;  // vertices never removed
-  // Both ends are one surface (target_pos equal to source_pos): everything is checked at the source end
-  // only (simplify_on_sphere).
+  // Both ends are one surface: everything is checked at the source end only (simplify_on_sphere). The
+  // overlay's target_pos is not read (it may be empty), and on return it equals source_pos.
   bool one_ended = false;
   std::vector<TwoEndedPoint> points;  // kept within the tolerance too, attached where the sphere holds them
 };

@@ -170,6 +170,7 @@ Overlay presimplified_morph_mesh(MorphComputation& c, const MorphOptions& opt, c
                        {"overlay", o.report}};
   TwoEndedOptions two = opt.two_ended;
   two.points = removed_points(simple[0], src.in.mesh, src.sphere.S, simple[1], true, exec);
+  two.points.reserve(two.points.size() + simple[1].kept.size() - simple[1].input.size());  // before `more`
   const std::vector<TwoEndedPoint> more = removed_points(simple[1], tgt.in.mesh, tgt.sphere.S, simple[0], false, exec);
   two.points.insert(two.points.end(), more.begin(), more.end());
   std::vector<FeaturePair> pairs = c.pairs;  // in the simplified inputs' numbering (features are kept)
