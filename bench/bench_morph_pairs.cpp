@@ -2,13 +2,18 @@
 // their reverses, serial reference path vs parallel, and the parallel path without the simplification of
 // each input on its sphere (--presimplify 0): wall time, with the report's per-stage seconds and
 // accuracy as counters. Skips without the shared models; --quick (MM_BENCH_QUICK=1, as CI runs it) runs
-// spot -> cow only, as the six pairs take about three minutes.
+// spot -> cow only, as the six pairs take about three minutes. BM_MorphHighRes morphs the high-resolution
+// pair that scripts/make_highres writes (armadillo-1m.ply -> horse-1m.ply in $MM_HIGHRES, 1.4M and 1.6M
+// faces; skipped without it and in --quick), parallel, with the process's peak resident memory (peak_MB:
+// run it alone, --benchmark_filter=HighRes, for the morph's own peak).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include <sys/resource.h>
 
 #include "bench/shared_pairs.hpp"
 #include "engine/morph/morph.hpp"
@@ -44,7 +49,30 @@ void BM_Morph(benchmark::State& state, const std::string& pair, bool reverse, bo
   state.counters["residual"] = rep["features"].value("max_residual", 0.0);
 }
 
+void BM_MorphHighRes(benchmark::State& state) {
+  const char* quick = std::getenv("MM_BENCH_QUICK");
+  const char* dir = std::getenv("MM_HIGHRES");
+  if (quick && std::string(quick) == "1") return state.SkipWithError("skipped in --quick");
+  const fs::path source = fs::path(dir ? dir : "") / "armadillo-1m.ply", target = fs::path(dir ? dir : "") / "horse-1m.ply";
+  if (!dir || !fs::exists(source) || !fs::exists(target))
+    return state.SkipWithError("no high-resolution pair: scripts/make_highres DIR, then MM_HIGHRES=DIR");
+  const fs::path out = fs::temp_directory_path() / "mm-bench-morph-highres";
+  nlohmann::json rep;
+  for (auto _ : state) {
+    rep = morph_files(source.string(), target.string(), MorphOptions{}, Exec{false, 0}, out);
+    fs::remove_all(out);
+  }
+  for (const char* s : {"read", "sphere", "warp", "metamesh", "error", "defects", "write"})
+    state.counters[std::string("t_") + s] = rep["seconds"].value(s, 0.0);
+  state.counters["metamesh_vertices"] = rep["morph"].value("vertices", 0.0);
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  state.counters["peak_MB"] = static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
 }  // namespace
+
+BENCHMARK(BM_MorphHighRes)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 // (presimplify -1: the default)
 #define MM_PAIR(name, pair, reverse)                                                                 \
