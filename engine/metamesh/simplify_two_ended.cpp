@@ -906,7 +906,8 @@ TwoEndedReport simplify_two_ended(Overlay& o, const TwoEndedOptions& opt, const 
   TwoEndedReport r;
   r.vertices_before = static_cast<int64_t>(o.S.size());
   TwoEnded s(o, opt, exec);
-  // Copied into s, and written again by finish(): not held through the run.
+  // Copied into s, and written again by finish(): not held through the run (o is unspecified if the
+  // run throws).
   std::vector<Tri>().swap(o.F);
   std::vector<Vec3>().swap(o.S);
   s.run(r);

@@ -80,7 +80,8 @@ struct TwoEndedEstimate {
 TwoEndedEstimate estimate_two_ended(int64_t source_vertices, int64_t source_faces, int64_t target_vertices,
                                     int64_t target_faces);
 
-// Simplifies o in place (vertices renumbered compactly, per-vertex provenance kept).
+// Simplifies o in place (vertices renumbered compactly, per-vertex provenance kept); o is left
+// unspecified if it throws.
 TwoEndedReport simplify_two_ended(Overlay& o, const TwoEndedOptions& opt, const Exec& exec);
 
 }  // namespace mm

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <utility>
 
 #include "engine/check/hausdorff.hpp"
 #include "engine/check/prepare_input.hpp"
@@ -175,7 +176,7 @@ Overlay presimplified_morph_mesh(MorphComputation& c, const MorphOptions& opt, c
   two.points.insert(two.points.end(), more.begin(), more.end());
   std::vector<FeaturePair> pairs = c.pairs;  // in the simplified inputs' numbering (features are kept)
   for (FeaturePair& p : pairs) p.source = simple[0].kept[p.source], p.target = simple[1].kept[p.target];
-  c.metamesh_report["simplification"] = simplify_overlay(o, simple[0].mesh, simple[1].mesh, pairs, two, exec);
+  c.metamesh_report["simplification"] = simplify_overlay(o, simple[0].mesh, simple[1].mesh, pairs, std::move(two), exec);
   validate(o, exec);
   return o;
 }
