@@ -13,26 +13,29 @@ Halfedges build_halfedges(const std::vector<Tri>& F, int32_t num_vertices) {
   he.twin.assign(nh, -1);
   he.out.assign(num_vertices, -1);
 
-  // Outgoing halfedges per vertex, CSR.
+  // Outgoing halfedges per vertex, CSR, with their end vertices beside them: the searches below then
+  // read two short contiguous runs per halfedge instead of a face each.
   std::vector<int32_t> start(num_vertices + 1, 0);
   for (const Tri& t : F)
     for (int i = 0; i < 3; ++i) ++start[t[i] + 1];
   for (int32_t v = 0; v < num_vertices; ++v) start[v + 1] += start[v];
-  std::vector<int32_t> fill(start.begin(), start.end() - 1), outgoing(nh);
-  for (int32_t h = 0; h < nh; ++h) outgoing[fill[he.from(h)]++] = h;
+  std::vector<int32_t> fill(start.begin(), start.end() - 1), outgoing(nh), dest(nh);
+  for (int32_t h = 0; h < nh; ++h) {
+    const int32_t k = fill[he.from(h)]++;
+    outgoing[k] = h;
+    dest[k] = he.to(h);
+  }
 
   for (int32_t h = 0; h < nh; ++h) {
     const int32_t a = he.from(h), b = he.to(h);
     int found = 0;
-    for (int32_t k = start[b]; k < start[b + 1]; ++k) {
-      const int32_t g = outgoing[k];
-      if (he.to(g) == a) {
-        he.twin[h] = g;
+    for (int32_t k = start[b]; k < start[b + 1]; ++k)
+      if (dest[k] == a) {
+        he.twin[h] = outgoing[k];
         ++found;
       }
-    }
     int same = 0;
-    for (int32_t k = start[a]; k < start[a + 1]; ++k) same += he.to(outgoing[k]) == b;
+    for (int32_t k = start[a]; k < start[a + 1]; ++k) same += dest[k] == b;
     if (found > 1 || same > 1)
       throw Error("edge (" + std::to_string(a) + ", " + std::to_string(b) +
                   ") is non-manifold or inconsistently oriented");

@@ -88,14 +88,30 @@ void face_rotations(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, co
     const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};
     return face_gradient(p, q);
   };
-  std::vector<Mat3> G(m), M(rings > 0 ? P0.size() : 0);
+  const int32_t n = static_cast<int32_t>(P0.size());
+  std::vector<Mat3> G(m), M(rings > 0 ? n : 0);
   mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
     for (int32_t f = lo; f < hi; ++f) G[f] = weight[f] * gradient(f);
   });
-  for (int r = 0; r < rings; ++r) {
-    std::fill(M.begin(), M.end(), Mat3::Zero());
+  // The faces around each vertex in ascending order (CSR), so that a vertex's sum is gathered in face
+  // order, in parallel over the vertices.
+  std::vector<int32_t> start(rings > 0 ? n + 1 : 0, 0), around(rings > 0 ? 3 * static_cast<size_t>(m) : 0);
+  if (rings > 0) {
+    for (const Tri& t : F)
+      for (int32_t v : t) ++start[v + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
     for (int32_t f = 0; f < m; ++f)
-      for (int32_t v : F[f]) M[v] += G[f];
+      for (int32_t v : F[f]) around[fill[v]++] = f;
+  }
+  for (int r = 0; r < rings; ++r) {
+    mm::for_range(exec, int32_t(0), n, 1024, [&](int32_t lo, int32_t hi) {
+      for (int32_t v = lo; v < hi; ++v) {
+        Mat3 sum = Mat3::Zero();
+        for (int32_t k = start[v]; k < start[v + 1]; ++k) sum += G[around[k]];
+        M[v] = sum;
+      }
+    });
     mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
       for (int32_t f = lo; f < hi; ++f) {
         G[f] = M[F[f][0]] + M[F[f][1]] + M[F[f][2]];
@@ -191,7 +207,7 @@ Mat3 rotation(const Vec3& a, double angle) {
 // The Poisson matrix over vertices 1..n-1 (vertex 0 pinned at the origin; the centroid is set after the
 // solve), lower triangle: each edge weighs the sum of its two halfedges' weights hw (halfedge i of face f
 // at 3 f + i), which setFromTriplets adds up. From the faces alone, so that the ordering need not wait
-// for the halfedges. With hw null, every halfedge weighs 1: the same pattern, for the ordering.
+// for the halfedges.
 Eigen::SparseMatrix<double> poisson_lower(const std::vector<Tri>& F, const double* hw, int32_t n) {
   std::vector<double> diag(n, 0.0);
   std::vector<Eigen::Triplet<double>> lower;
@@ -199,7 +215,7 @@ Eigen::SparseMatrix<double> poisson_lower(const std::vector<Tri>& F, const doubl
   for (size_t f = 0; f < F.size(); ++f)
     for (int i = 0; i < 3; ++i) {
       const int32_t a = F[f][i], b = F[f][(i + 1) % 3];
-      const double w = hw ? hw[3 * f + i] : 1.0;
+      const double w = hw[3 * f + i];
       diag[a] += w;
       diag[b] += w;
       if (a > 0 && b > 0) lower.emplace_back(std::max(a, b) - 1, std::min(a, b) - 1, -w);
@@ -352,40 +368,45 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
   std::vector<char> capped(m);
   std::vector<double> weight(m), angle(m);
   std::vector<Vec3> axis(m);
+  double order_seconds = 0.0, numeric_seconds = 0.0;
+  std::vector<double> hw(3 * static_cast<size_t>(m)), area(m);
+  mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
+    for (int32_t f = lo; f < hi; ++f) {
+      const Tri& t = F[f];
+      const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};
+      const FaceWeights s = face_weights(p, q, opt.max_cot, opt.eps);
+      const double a0 = (p[1] - p[0]).cross(p[2] - p[0]).norm();
+      area[f] = (a0 + (q[1] - q[0]).cross(q[2] - q[0]).norm()) / 6.0;  // a third of both ends' areas
+      weight[f] = s.gamma * a0;
+      capped[f] = s.gamma < 1.0;
+      Face& fc = face_[f];
+      for (int i = 0; i < 3; ++i) fc.w[i] = hw[3 * f + i] = s.w[i];
+      fc.weightless = s.gamma == 0.0;
+    }
+  });
+  // Then side by side: the Poisson matrix and the ordering of its unknowns, beside the faces' rotations
+  // (beside the halfedges and the centroids' weights) and their unwinding. Then the numeric factor beside the nodes' right-hand
+  // sides (which need the ordering and the rotations); then their solves.
   Eigen::SparseMatrix<double> A;
-  double order_seconds = 0.0, numeric_seconds = 0.0, rhs_seconds = 0.0;
-  // The ordering of the unknowns needs only the matrix's pattern, which the faces give: it runs beside
-  // the faces' weights, the matrix, the centroids' weights, and the faces' rotations and their unwinding.
-  // Then the numeric factor runs beside the right-hand sides of the nodes; then their solves.
   mm::parallel_invoke(
       exec,
       [&] {
         Timer timer;
-        chol_ = std::make_unique<SparseCholesky>(poisson_lower(F, nullptr, n), false);
+        A = poisson_lower(F, hw.data(), n);
+        chol_ = std::make_unique<SparseCholesky>(A, false);
         order_seconds = timer.seconds();
       },
       [&] {
-        std::vector<double> hw(3 * static_cast<size_t>(m)), area(m);
-        mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
-          for (int32_t f = lo; f < hi; ++f) {
-            const Tri& t = F[f];
-            const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};
-            const FaceWeights s = face_weights(p, q, opt.max_cot, opt.eps);
-            const double a0 = (p[1] - p[0]).cross(p[2] - p[0]).norm();
-            area[f] = (a0 + (q[1] - q[0]).cross(q[2] - q[0]).norm()) / 6.0;  // a third of both ends' areas
-            weight[f] = s.gamma * a0;
-            capped[f] = s.gamma < 1.0;
-            Face& fc = face_[f];
-            for (int i = 0; i < 3; ++i) fc.w[i] = hw[3 * f + i] = s.w[i];
-            fc.weightless = s.gamma == 0.0;
-          }
-        });
-        A = poisson_lower(F, hw.data(), n);
-        mass_.assign(n, 0.0);
-        for (int32_t f = 0; f < m; ++f)
-          for (int32_t v : F[f]) mass_[v] += area[f];
-        face_rotations(P0, P1, F, weight, opt.rings, exec, angle, axis);
-        report_.unwound_faces = unwind_rotations(build_halfedges(F, n), capped, weight, angle, axis);
+        Halfedges he;
+        mm::parallel_invoke(
+            exec, [&] { face_rotations(P0, P1, F, weight, opt.rings, exec, angle, axis); },
+            [&] {
+              he = build_halfedges(F, n);
+              mass_.assign(n, 0.0);
+              for (int32_t f = 0; f < m; ++f)
+                for (int32_t v : F[f]) mass_[v] += area[f];
+            });
+        report_.unwound_faces = unwind_rotations(he, capped, weight, angle, axis);
       });
   report_.faces = m;
   for (int32_t f = 0; f < m; ++f) {
@@ -443,6 +464,7 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
     node_t_[0] = 0.0;
     node_t_[N] = 1.0;
   }
+  double rhs_seconds = 0.0;
   mm::parallel_invoke(
       exec,
       [&] {
@@ -452,11 +474,13 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
       },
       [&] {
         Timer timer;
-        for (int32_t b = 0; b < batches; ++b) {
-          const int32_t K = first(b + 1) - first(b);
-          Y[b].assign(static_cast<size_t>(n - 1) * 3 * K, 0.0);
-          right_hand_sides(node_t_.data() + first(b), K, Y[b].data());
-        }
+        mm::for_range(exec, int32_t(0), batches, 1, [&](int32_t lo, int32_t hi) {
+          for (int32_t b = lo; b < hi; ++b) {
+            const int32_t K = first(b + 1) - first(b);
+            Y[b].assign(static_cast<size_t>(n - 1) * 3 * K, 0.0);
+            right_hand_sides(node_t_.data() + first(b), K, Y[b].data());
+          }
+        });
         rhs_seconds = timer.seconds();
       });
   report_.factor_seconds = order_seconds + numeric_seconds;
@@ -495,20 +519,26 @@ void RigidPath::right_hand_sides(const double* t, int32_t K, double* Y) const {
 }
 
 // out[k] from the solved Y: vertex 0 at the origin, then all moved so that the centroid is on its line.
+// One pass over the vertices reads each row of Y once for all K frames; each frame's centroid is still
+// summed in vertex order.
 void RigidPath::positions(const double* Y, const double* t, int32_t K, std::vector<Vec3>* out) const {
   const int32_t n = static_cast<int32_t>(P0_.size()), W = 3 * K;
+  std::vector<Vec3> centroid(K, Vec3::Zero());
   for (int32_t k = 0; k < K; ++k) {
-    std::vector<Vec3>& X = out[k];
-    X.resize(n);
-    X[0] = Vec3::Zero();
-    Vec3 centroid = Vec3::Zero();
-    for (int32_t v = 1; v < n; ++v) {
-      const double* y = Y + static_cast<int64_t>(pos_[v]) * W;
-      X[v] = Vec3(y[k], y[K + k], y[2 * K + k]);
-      centroid += mass_[v] * X[v];
+    out[k].resize(n);
+    out[k][0] = Vec3::Zero();
+  }
+  for (int32_t v = 1; v < n; ++v) {
+    const double* y = Y + static_cast<int64_t>(pos_[v]) * W;
+    for (int32_t k = 0; k < K; ++k) {
+      const Vec3 x(y[k], y[K + k], y[2 * K + k]);
+      out[k][v] = x;
+      centroid[k] += mass_[v] * x;
     }
-    const Vec3 shift = (1.0 - t[k]) * c0_ + t[k] * c1_ - centroid / mass_sum_;
-    for (Vec3& x : X) x += shift;
+  }
+  for (int32_t k = 0; k < K; ++k) {
+    const Vec3 shift = (1.0 - t[k]) * c0_ + t[k] * c1_ - centroid[k] / mass_sum_;
+    for (Vec3& x : out[k]) x += shift;
   }
 }
 
