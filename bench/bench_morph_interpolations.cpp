@@ -50,7 +50,7 @@ void BM_MiddleFrames(benchmark::State& state, const std::string& key, const Inpu
   if (in.source.empty()) return state.SkipWithError("no shared models");
   if (quick && key != "spot_cow") return state.SkipWithError("skipped in --quick");
   const MorphComputation& c = morph_of(key, in);
-  const PosePath pose = pose_path(c, Exec{});
+  const PosePath pose = pose_path(c, mode, Exec{});
   const Exec exec;
   std::vector<double> t;
   for (int i = 0; i <= 8; ++i) t.push_back(i / 8.0);

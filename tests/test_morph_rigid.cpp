@@ -207,20 +207,6 @@ TEST(RigidPath, NodeCountIsTheLeastThatMeetsTheBoundAndNoneBeyondTheCap) {
   EXPECT_EQ(X, S);
 }
 
-// The measure that picks the common frame's rotation of a morph without features (morph.hpp): a copy
-// turned by 1.3 radians has its faces turned by 1.3 on average, and by nothing once turned back.
-TEST(RigidPath, MeanFaceAngleOfATurnedCopyIsTheTurnAndNoneOnceTurnedBack) {
-  const TriMesh a = make_irregular(make_shape("u-capsule", 8), 2);
-  const Eigen::AngleAxisd turn(1.3, Vec3(0.2, 1, 0.4).normalized());
-  std::vector<Vec3> b, back;
-  for (const Vec3& p : a.V) b.push_back(turn * p);
-  for (const Vec3& p : a.V) back.push_back(turn * p);
-  EXPECT_NEAR(RigidPath::mean_face_angle(a.V, b, a.F, kParallel), 1.3, 1e-9);
-  for (Vec3& p : back) p = turn.inverse() * p;
-  EXPECT_LT(RigidPath::mean_face_angle(a.V, back, a.F, kParallel), 1e-7);
-  EXPECT_EQ(RigidPath::mean_face_angle(a.V, b, a.F, kSerial), RigidPath::mean_face_angle(a.V, b, a.F, kParallel));
-}
-
 TEST(RigidPath, ZeroAreaAndNeedleFacesDoNotMakeTheSolveFail) {
   TriMesh a = make_icosphere(3);
   std::vector<Vec3> b = bend(a.V);

@@ -184,25 +184,26 @@ Overlay presimplified_morph_mesh(MorphComputation& c, const MorphOptions& opt, c
 }  // namespace
 
 // The pose path of the morph: the PCA poses of both inputs, the feature points in input coordinates.
-PosePath pose_path(const MorphComputation& c, const Exec& exec) {
+PosePath pose_path(const MorphComputation& c, Interpolation mode, const Exec& exec) {
   std::vector<Vec3> a, b;
   for (const FeaturePair& p : c.pairs) {
     a.push_back(c.src.in.mesh.V[p.source]);
     b.push_back(c.tgt.in.mesh.V[p.target]);
   }
   const PosePath pca = make_pose_path(c.src.pose, c.tgt.pose, a, b);
-  if (a.size() >= 3) return pca;
-  // Of the PCA frames' rotation and the correspondence's, the one in which the faces turn least.
+  if (a.size() >= 3 || mode == Interpolation::Linear) return pca;
+  // Of the PCA frames' rotation and the correspondence's, the one whose frames at t = 1/4, 1/2 and 3/4
+  // have fewer self-intersecting face pairs (ties: the PCA frames').
   const PosePath fit = fit_common_rotation(pca, c.start.V, c.end, c.start.F);
-  auto turn = [&](const PosePath& p) {
-    std::vector<Vec3> C0(c.end.size()), C1(c.end.size());
-    for (size_t i = 0; i < c.end.size(); ++i) {
-      C0[i] = p.common_source(c.start.V[i]);
-      C1[i] = p.common_target(c.end[i]);
-    }
-    return RigidPath::mean_face_angle(C0, C1, c.start.F, exec);
+  auto crossings = [&](const PosePath& p) {
+    const FramePath path(c.start.V, c.end, c.start.F, mode, p, exec);
+    std::vector<std::vector<Vec3>> X;
+    path.frames({0.25, 0.5, 0.75}, X);
+    int64_t n = 0;
+    for (const std::vector<Vec3>& x : X) n += count_self_intersections(x, c.start.F, exec);
+    return n;
   };
-  return turn(fit) < turn(pca) ? fit : pca;
+  return crossings(fit) < crossings(pca) ? fit : pca;
 }
 
 double stage_start_fraction(const std::string& stage) {
@@ -323,7 +324,7 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
   nlohmann::json errors = nlohmann::json::object();
   // The frames' path, set up once (the rigid path's factorization) for the frames, the glb and the defects.
   Timer tp;
-  const FramePath path(start.V, end, start.F, opt.interpolation, pose_path(c, exec), exec);
+  const FramePath path(start.V, end, start.F, opt.interpolation, pose_path(c, opt.interpolation, exec), exec);
   const double t_path = tp.seconds();
   const nlohmann::json rigid_report = path.rigid() ? path.rigid()->report().to_json() : nlohmann::json(nullptr);
   double t_error = 0.0, t_write = 0.0;

@@ -95,15 +95,12 @@ MorphComputation compute_morph(const std::string& source, const std::string& tar
 
 // The pose path of the morph (engine/morph/pose_path.hpp): the PCA poses of both inputs, the source's
 // turned onto the target's by the 3D feature points when there are at least 3 pairs. Without, by the PCA
-// frames' rotation or by the morph mesh's own correspondence's (fit_common_rotation), whichever makes the
-// faces of the rigid path turn less on average (RigidPath::mean_face_angle); the same for any exec.
-// Measured on bench_morph_interpolations, `rigid`, middle frames' intersecting pairs: the
-// correspondence's rotation cut spot -> cow without features from 4,415 to 919 (mean face angle 128.6
-// degrees with the PCA frames', 62.3 with it) and gen:hand -> gen:octopus from 16,436 to 2,647 (180.2
-// against 93.3), but raised the built-in spot -> gen:octopus pair from 2,959 to 5,392 (121.4 against
-// 122.1: the PCA frames' is kept). With features the features' rotation did better (cow -> horse 2,942
-// against 3,489 with the correspondence's).
-PosePath pose_path(const MorphComputation& c, const Exec& exec);
+// frames' rotation or by the morph mesh's own correspondence's (fit_common_rotation), whichever gives
+// the frames of `mode` at t = 1/4, 1/2 and 3/4 fewer self-intersecting face pairs (two more set-ups of
+// the path and three counts each; `linear` does not use the rotation); the same for any exec. The
+// correspondence's rotation cuts spot -> cow without features and gen:hand -> gen:octopus several times
+// over, and the PCA frames' does better on the built-in spot -> gen:octopus pair (README).
+PosePath pose_path(const MorphComputation& c, Interpolation mode, const Exec& exec);
 
 // Morphs SOURCE into TARGET and writes out_dir (see README: meta_source.obj, meta_target.obj,
 // sphere_source.obj, sphere_target.obj, frames/frame_NNNN.obj, report.json). Returns the report.

@@ -317,33 +317,6 @@ Eigen::SparseMatrix<double> RigidPath::poisson_matrix(const std::vector<Vec3>& P
   return poisson_lower(F, hw.data(), static_cast<int32_t>(P0.size()));
 }
 
-double RigidPath::mean_face_angle(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F,
-                                  const Exec& exec, const RigidOptions& opt) {
-  const int32_t m = static_cast<int32_t>(F.size()), n = static_cast<int32_t>(P0.size());
-  std::vector<double> weight(m), angle(m);
-  std::vector<char> capped(m);
-  std::vector<Vec3> axis(m);
-  mm::for_range(exec, int32_t(0), m, 1024, [&](int32_t lo, int32_t hi) {
-    for (int32_t f = lo; f < hi; ++f) {
-      const Tri& t = F[f];
-      const Vec3 p[3] = {P0[t[0]], P0[t[1]], P0[t[2]]}, q[3] = {P1[t[0]], P1[t[1]], P1[t[2]]};
-      const FaceWeights s = face_weights(p, q, opt.max_cot, opt.eps);
-      weight[f] = s.gamma * (p[1] - p[0]).cross(p[2] - p[0]).norm();
-      capped[f] = s.gamma < 1.0;
-    }
-  });
-  face_rotations(P0, P1, F, weight, opt.rings, exec, angle, axis);
-  unwind_rotations(build_halfedges(F, n), capped, weight, angle, axis);
-  double sum = 0.0;
-  int64_t count = 0;
-  for (int32_t f = 0; f < m; ++f)
-    if (weight[f] > 0.0) {
-      sum += std::abs(angle[f]);
-      ++count;
-    }
-  return count > 0 ? sum / count : 0.0;
-}
-
 nlohmann::json RigidReport::to_json() const {
   return {{"faces", faces},
           {"capped_faces", capped_faces},

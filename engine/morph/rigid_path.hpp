@@ -46,7 +46,11 @@
 // t = 0 or at t = 1 exceeds c (an angle below about 1/c radians, or a cap near 180 degrees): so no face
 // weighs more than c / 2 on any edge of the Laplacian, whatever its shape, and a face of zero area at
 // either end weighs nothing (its own gradient is meaningless). The eps = 1e-6 edge term keeps L positive
-// definite even where all faces around a vertex weigh nothing.
+// definite even where all faces around a vertex weigh nothing. c = 3000 (an angle of about 0.02 degrees):
+// a sliver that weighs next to nothing is free to turn over in the middle frames, where its neighbours
+// alone place its corners. On the eight pairs of bench_morph_interpolations, c = 100 left 10,503
+// intersecting pairs in the middle frames, c = 300 10,830, 1000 8,517, 3000 8,793 (armadillo -> homer
+// 45 -> 0), 10^4 8,891, and 10^5 and 10^6 8,972.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -60,7 +64,7 @@
 namespace mm {
 
 struct RigidOptions {
-  double max_cot = 100.0;  // c: faces whose largest |cot| exceeds c are weighted down (see above)
+  double max_cot = 3000.0;  // c: faces whose largest |cot| exceeds c are weighted down (see above)
   double eps = 1e-6;       // weight of the straight-line edge term (a well-shaped face gives ~0.3 per edge)
   int rings = 4;           // a face's rotation is that of the mean gradient over this many rings (see above)
   int max_nodes = 32;      // the frames interpolate at most this many + 1 nodes; 0: each frame is solved
@@ -92,11 +96,6 @@ class RigidPath {
   void frames(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const;
   // The least-squares solve at t itself (no nodes, no exact-end shortcut).
   void solve(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const;
-
-  // The mean |angle| of the faces' rotations (steps 1-3 above) over the faces that have weight: how far
-  // the faces turn in this common frame.
-  static double mean_face_angle(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F,
-                                const Exec& exec, const RigidOptions& opt = {});
 
   // N for the largest face angle theta_max (above), 0 beyond max_nodes.
   static int32_t node_count(double theta_max, int32_t max_nodes);
