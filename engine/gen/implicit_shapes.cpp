@@ -25,6 +25,7 @@ struct Tube {
   std::vector<Vec3> p;
   std::vector<double> r;
   std::vector<Vec3> lo, hi;  // per chunk of segments: box of the end balls
+  Vec3 box_lo = Vec3::Constant(1e300), box_hi = Vec3::Constant(-1e300);  // of all the chunks
 };
 
 Tube make_tube(std::vector<Vec3> p, std::vector<double> r, double rmin) {
@@ -39,6 +40,8 @@ Tube make_tube(std::vector<Vec3> p, std::vector<double> r, double rmin) {
     }
     t.lo.push_back(lo);
     t.hi.push_back(hi);
+    t.box_lo = t.box_lo.cwiseMin(lo);
+    t.box_hi = t.box_hi.cwiseMax(hi);
   }
   return t;
 }
@@ -50,18 +53,27 @@ double lipschitz_of(const Tube& t) {
   return L;
 }
 
-// min(limit, tube value at q); chunks whose box is farther than the running minimum are skipped (every
-// segment's balls lie in its chunk box, so outside the box the value is at least the box distance).
+// Outside the box [lo, hi] at a distance whose square is d2, with best above every value there.
+bool beyond(double d2, double best) { return d2 > 0.0 && (best <= 0.0 || d2 > best * best * (1.0 + 1e-12)); }
+
+// min(limit, tube value at q); the tube, and then chunks, whose box is farther than the running minimum
+// are skipped (every segment's balls lie in its chunk box, so outside the box the value is at least the
+// box distance), and so are segments whose value cannot be below it, found without the root. The tests
+// compare squares with a relative margin of 1e-12, so that they skip only what comparing the distances
+// themselves skips: the result is the same bits as evaluating everything.
 double tube_value(const Tube& t, const Vec3& q, double limit) {
   double best = limit;
+  if (beyond((t.box_lo - q).cwiseMax(q - t.box_hi).cwiseMax(0.0).squaredNorm(), best)) return best;
   const size_t nseg = t.p.size() - 1;
   for (size_t c = 0; c < t.lo.size(); ++c) {
-    const double d = (t.lo[c] - q).cwiseMax(q - t.hi[c]).cwiseMax(0.0).norm();
-    if (d > 0.0 && d >= best) continue;
+    if (beyond((t.lo[c] - q).cwiseMax(q - t.hi[c]).cwiseMax(0.0).squaredNorm(), best)) continue;
     for (size_t s = c * kChunk; s < std::min((c + 1) * kChunk, nseg); ++s) {
       const Vec3 ab = t.p[s + 1] - t.p[s];
       const double u = std::clamp((q - t.p[s]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-      best = std::min(best, (q - t.p[s] - u * ab).norm() - (t.r[s] + u * (t.r[s + 1] - t.r[s])));
+      const double r = t.r[s] + u * (t.r[s + 1] - t.r[s]), e2 = (q - t.p[s] - u * ab).squaredNorm();
+      // The value is sqrt(e2) - r >= -r: below best only if best + r > 0 and e2 < (best + r)^2.
+      if (best + r <= 0.0 || e2 > (best + r) * (best + r) * (1.0 + 1e-12)) continue;
+      best = std::min(best, std::sqrt(e2) - r);
     }
   }
   return best;
