@@ -37,7 +37,7 @@ FaceWeights face_weights(const Vec3 p[3], const Vec3 q[3], double max_cot, doubl
     dot0[k] = (p[i] - p[k]).dot(p[j] - p[k]);
     big = std::max({big, std::abs(dot0[k]) / a0, std::abs((q[i] - q[k]).dot(q[j] - q[k])) / a1});
   }
-  if (big > max_cot) s.gamma = (max_cot / big) * (max_cot / big);
+  if (big > max_cot) s.gamma = std::sqrt(max_cot / big);
   if (!(a0 > 0.0 && a1 > 0.0 && std::isfinite(big) && s.gamma > 0.0)) {
     s.gamma = 0.0;
     return s;

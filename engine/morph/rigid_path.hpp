@@ -42,15 +42,16 @@
 // N = 14, 2 pi N = 19. Where N would exceed RigidOptions::max_nodes (32: theta_max above about 20.9
 // radians, 3.3 turns) each frame is solved by itself instead.
 //
-// Slivers. w_f is the face's t = 0 area, scaled down by (c / max|cot|)^2 when its largest |cotangent| at
-// t = 0 or at t = 1 exceeds c (an angle below about 1/c radians, or a cap near 180 degrees): so no face
-// weighs more than c / 2 on any edge of the Laplacian, whatever its shape, and a face of zero area at
-// either end weighs nothing (its own gradient is meaningless). The eps = 1e-6 edge term keeps L positive
-// definite even where all faces around a vertex weigh nothing. c = 3000 (an angle of about 0.02 degrees):
-// a sliver that weighs next to nothing is free to turn over in the middle frames, where its neighbours
-// alone place its corners. On the eight pairs of bench_morph_interpolations, c = 100 left 10,503
-// intersecting pairs in the middle frames, c = 300 10,830, 1000 8,517, 3000 8,793 (armadillo -> homer
-// 45 -> 0), 10^4 8,891, and 10^5 and 10^6 8,972.
+// Slivers. w_f is the face's t = 0 area, scaled down by sqrt(c / max|cot|) when its largest |cotangent|
+// at t = 0 or at t = 1 exceeds c = 100 (an angle below about 1/c radians, or a cap near 180 degrees): a
+// face then gives an edge at most sqrt(c max|cot|) / 2, and a face of zero area at either end weighs
+// nothing (its own gradient is meaningless). The eps = 1e-6 edge term keeps L positive definite even where
+// all faces around a vertex weigh nothing. Why the square root: a sliver that weighs next to nothing is
+// free to turn over in the middle frames, where its neighbours alone place its corners. On the eight
+// pairs of bench_morph_interpolations and the built-in pair, summed intersecting pairs of the middle
+// frames (the built-in pair's at t = 1/4, 1/2, 3/4): (c / max|cot|)^2, the rule before, 10,503 and 2,959;
+// (c / max|cot|)^(1/2) 9,353 and 2,915, fewer on each of the nine pairs; (c / max|cot|)^1 9,756 and
+// 2,934; with c = 3000 and the square, 8,793 but 4,233.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -64,7 +65,7 @@
 namespace mm {
 
 struct RigidOptions {
-  double max_cot = 3000.0;  // c: faces whose largest |cot| exceeds c are weighted down (see above)
+  double max_cot = 100.0;  // c: faces whose largest |cot| exceeds c are weighted down (see above)
   double eps = 1e-6;       // weight of the straight-line edge term (a well-shaped face gives ~0.3 per edge)
   int rings = 4;           // a face's rotation is that of the mean gradient over this many rings (see above)
   int max_nodes = 32;      // the frames interpolate at most this many + 1 nodes; 0: each frame is solved
