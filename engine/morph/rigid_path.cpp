@@ -358,8 +358,9 @@ RigidPath::RigidPath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
     }
   });
   // Then side by side: the Poisson matrix and the ordering of its unknowns, beside the faces' rotations
-  // (beside the halfedges and the centroids' weights) and their unwinding. Then the numeric factor beside the nodes' right-hand
-  // sides (which need the ordering and the rotations); then their solves.
+  // (themselves beside the halfedges and the centroids' weights) and their unwinding. Then the numeric
+  // factor beside the nodes' right-hand sides (which need the ordering and the rotations); then their
+  // solves.
   Eigen::SparseMatrix<double> A;
   mm::parallel_invoke(
       exec,
