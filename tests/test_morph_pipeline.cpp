@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "engine/check/hausdorff.hpp"
+#include "engine/check/surface_defects.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
 #include "engine/morph/compare.hpp"
@@ -213,4 +214,24 @@ TEST(Compare, SerialRunUsesTheSerialFlatteningAndParallelRunsAgree) {
   EXPECT_EQ(one.target_flatten_moves, two.target_flatten_moves);
   EXPECT_TRUE(r.thread_invariant);
   EXPECT_TRUE(r.all_valid);
+}
+
+// A pair without features takes, of the PCA frames' rotation and the correspondence's, the one whose
+// frames at t = 1/4, 1/2 and 3/4 have fewer self-intersecting face pairs (the built-in pair, where the
+// two differ: the PCA frames' has fewer there).
+TEST(Morph, PairWithoutFeaturesTakesTheRotationWhoseFramesIntersectLess) {
+  const std::string spot = std::string(MM_SOURCE_DIR) + "/tests/data/models/spot.obj";
+  const MorphComputation c = compute_morph(spot, "gen:octopus", MorphOptions{}, Exec{});
+  auto crossings = [&](const PosePath& p) {
+    const FramePath path(c.start.V, c.end, c.start.F, Interpolation::Rigid, p, Exec{});
+    std::vector<std::vector<Vec3>> X;
+    path.frames({0.25, 0.5, 0.75}, X);
+    int64_t n = 0;
+    for (const std::vector<Vec3>& x : X) n += count_self_intersections(x, c.start.F, Exec{});
+    return n;
+  };
+  const PosePath pca = make_pose_path(c.src.pose, c.tgt.pose, {}, {});
+  const int64_t by_pca = crossings(pca), by_fit = crossings(fit_common_rotation(pca, c.start.V, c.end, c.start.F));
+  ASSERT_NE(by_pca, by_fit);
+  EXPECT_EQ(crossings(pose_path(c, Interpolation::Rigid, Exec{})), std::min(by_pca, by_fit));
 }
