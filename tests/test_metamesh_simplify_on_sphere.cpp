@@ -4,7 +4,9 @@
 // simplification's tolerance of the morph mesh.
 #include <gtest/gtest.h>
 
+
 #include "engine/check/closest_point.hpp"
+#include "engine/check/surface_defects.hpp"
 #include "engine/core/sphere_embedding.hpp"
 #include "engine/metamesh/overlay.hpp"
 #include "engine/metamesh/simplify_on_sphere.hpp"
@@ -49,6 +51,24 @@ TEST(SimplifyOnSphere, SerialEqualsParallelBitwise) {
   EXPECT_EQ(s.mesh.F, p.mesh.F);
   EXPECT_EQ(s.mesh.V, p.mesh.V);
   EXPECT_EQ(s.S, p.S);
+}
+
+// A clean input is simplified without the per-collapse intersection check, and its result is clean; where
+// the check would refuse nothing, the result is the one the checked simplification gives.
+TEST(SimplifyOnSphere, CleanInputSkipsThePerCollapseCheckWithTheCheckedResult) {
+  const Input in = make_input(0, 5, 1, 11);
+  const SphereSimplified r = simplify_on_sphere(in.mesh, in.S, 0.003, {}, {});
+  ASSERT_EQ(r.input_self_intersections, 0);
+  EXPECT_FALSE(r.checked_per_collapse);
+  EXPECT_EQ(r.runs, 1);
+  EXPECT_EQ(count_self_intersections(r.mesh.V, r.mesh.F, {}), 0);
+  Overlay self = overlay_of_itself(in.mesh, in.S);
+  TwoEndedOptions opt;
+  opt.tolerance = 0.003, opt.one_ended = true, opt.check_intersections[0] = true;
+  const TwoEndedReport checked = simplify_two_ended(self, opt, {});
+  ASSERT_EQ(checked.refused_intersection, 0);
+  EXPECT_EQ(self.F, r.mesh.F);
+  EXPECT_EQ(self.source_pos, r.mesh.V);
 }
 
 // The morph mesh's pipeline on two simplified inputs: without the removed vertices carried as points,

@@ -6,11 +6,23 @@
 #include <string>
 
 #include "engine/check/closest_point.hpp"
+#include "engine/check/surface_defects.hpp"
 #include "engine/core/error.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "kernels/locate.hpp"
 
 namespace mm {
+
+Overlay overlay_of_itself(const TriMesh& mesh, const std::vector<Vec3>& S) {
+  Overlay self;
+  self.F = mesh.F;
+  self.S = S;
+  self.source_pos = mesh.V;  // one-ended: the target end is not read, and is the source end on return
+  self.source_vertex.resize(mesh.V.size());
+  std::iota(self.source_vertex.begin(), self.source_vertex.end(), 0);
+  self.target_vertex = self.source_vertex;
+  return self;
+}
 
 SphereSimplified simplify_on_sphere(const TriMesh& mesh, const std::vector<Vec3>& S, double tolerance,
                                     const std::vector<int32_t>& pinned, const Exec& exec) {
@@ -18,20 +30,20 @@ SphereSimplified simplify_on_sphere(const TriMesh& mesh, const std::vector<Vec3>
     throw Error("simplify_on_sphere: " + std::to_string(S.size()) + " sphere positions for a mesh of " +
                 std::to_string(mesh.V.size()) + " vertices");
   const int32_t n = static_cast<int32_t>(mesh.V.size());
-  Overlay self;  // the mesh as the overlay of itself with itself
-  self.F = mesh.F;
-  self.S = S;
-  self.source_pos = mesh.V;  // one-ended: the target end is not read, and is the source end on return
-  self.source_vertex.resize(n);
-  std::iota(self.source_vertex.begin(), self.source_vertex.end(), 0);
-  self.target_vertex = self.source_vertex;
-  TwoEndedOptions opt;
-  opt.tolerance = tolerance;
-  opt.one_ended = true;
-  opt.check_intersections[0] = true;  // always: an input free of intersections stays so, decided exactly
-  opt.pinned = pinned;
   SphereSimplified r;
-  r.report = simplify_two_ended(self, opt, exec);
+  r.input_self_intersections = count_self_intersections(mesh.V, mesh.F, exec);
+  Overlay self;
+  for (r.checked_per_collapse = r.input_self_intersections > 0;; r.checked_per_collapse = true) {
+    ++r.runs;
+    self = overlay_of_itself(mesh, S);
+    TwoEndedOptions opt;
+    opt.tolerance = tolerance;
+    opt.one_ended = true;
+    opt.check_intersections[0] = r.checked_per_collapse;
+    opt.pinned = pinned;
+    r.report = simplify_two_ended(self, opt, exec);
+    if (r.checked_per_collapse || count_self_intersections(self.source_pos, self.F, exec) == 0) break;
+  }
   r.mesh.V = std::move(self.source_pos);
   r.mesh.F = std::move(self.F);
   r.S = std::move(self.S);

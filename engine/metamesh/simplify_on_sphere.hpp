@@ -7,7 +7,12 @@
 // their input positions and their sphere positions. A collapse is refused when the spherical embedding
 // would not stay valid (exact orient_sphere), when a new face folds or is a needle, when a new face meets
 // another (exact), or when a removed vertex lies farther than the tolerance from the face that covers it
-// on the sphere.
+// on the sphere. The intersection check runs per collapse only on an input that intersects itself; a
+// clean input is simplified without it and the result is checked afterwards, whole
+// (engine/check/surface_defects.hpp), and if it intersects itself the simplification runs again with
+// the check per collapse (as the overlay's simplification does in engine/morph/morph.cpp). Either way a
+// clean input gives a clean result, decided exactly; where the check would refuse no collapse, the
+// result is the one it gives.
 // Invariant: the result is closed, 2-manifold, genus 0, its embedding valid, and it does not depend on the
 // thread count. The removed vertices are then carried into the overlay's simplification as points
 // (TwoEndedOptions::points), so that every input vertex stays within that simplification's tolerance.
@@ -27,12 +32,20 @@ struct SphereSimplified {
   std::vector<int32_t> input;  // per kept vertex, its input vertex
   std::vector<int32_t> kept;   // per input vertex, its kept vertex, or -1
   TwoEndedReport report;
+  int64_t input_self_intersections = 0;  // of the input (count_self_intersections)
+  bool checked_per_collapse = false;     // the intersection check ran per collapse in the run kept
+  int32_t runs = 0;                      // 2 when the unchecked run's result intersected itself
 };
 
 // mesh and S: an input and its valid spherical embedding. tolerance: relative to mesh's bounding-box
 // diagonal. pinned: input vertices kept (the feature points). Throws mm::Error when the sizes differ.
 SphereSimplified simplify_on_sphere(const TriMesh& mesh, const std::vector<Vec3>& S, double tolerance,
                                     const std::vector<int32_t>& pinned, const Exec& exec);
+
+// The mesh as the overlay of itself with itself, for the one-ended simplification
+// (TwoEndedOptions::one_ended): its faces, sphere positions and positions, each vertex its own source and
+// target vertex. The target positions are left empty (one-ended runs do not read them).
+Overlay overlay_of_itself(const TriMesh& mesh, const std::vector<Vec3>& S);
 
 // The input vertices that `a` removed, as points of the overlay of a and b (their sphere positions in
 // S_a, the embedding of a_input): at a's end the input position, at b's end the point of b's surface that

@@ -153,6 +153,14 @@ std::vector<int32_t> feature_vertices(const std::vector<FeaturePair>& pairs, int
   return v;
 }
 
+nlohmann::json presimplification_json(const SphereSimplified& s) {
+  nlohmann::json j = s.report;
+  j["input_self_intersections"] = s.input_self_intersections;
+  j["checked_per_collapse"] = s.checked_per_collapse;
+  j["runs"] = s.runs;
+  return j;
+}
+
 // The default morph mesh from the inputs simplified on their spheres (MorphOptions::presimplify): their
 // overlay, simplified with every removed input vertex carried as a point, so that the tolerance still
 // bounds every input vertex.
@@ -167,7 +175,9 @@ Overlay presimplified_morph_mesh(MorphComputation& c, const MorphOptions& opt, c
                simple[1].mesh.num_faces(), true, opt.memory_limit_gb);
   Overlay o = build_overlay(simple[0].mesh, simple[0].S, simple[1].mesh, simple[1].S, exec);
   validate(o, exec);
-  c.metamesh_report = {{"presimplification", {{"source", simple[0].report}, {"target", simple[1].report}}},
+  for (int e = 0; e < 2; ++e) c.input_intersections[e] = simple[e].input_self_intersections;
+  c.metamesh_report = {{"presimplification", {{"source", presimplification_json(simple[0])},
+                                               {"target", presimplification_json(simple[1])}}},
                        {"overlay", o.report}};
   TwoEndedOptions two = opt.two_ended;
   two.points = removed_points(simple[0], src.in.mesh, src.sphere.S, simple[1], true, exec);
@@ -395,7 +405,8 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
   auto measure_defects = [&] {
     Timer td;
     defects = morph_defects_json(src.in.mesh, tgt.in.mesh, start.F,
-                                 [&](double t, std::vector<Vec3>& V) { path.frame(t, V); }, exec);
+                                 [&](double t, std::vector<Vec3>& V) { path.frame(t, V); }, exec,
+                                 {c.input_intersections[0], c.input_intersections[1]});
     t_defects = td.seconds();
   };
   if (opt.error_samples > 0) stage("error");

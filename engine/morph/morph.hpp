@@ -86,6 +86,7 @@ struct MorphComputation {
   TriMesh start;
   std::vector<Vec3> end;
   nlohmann::json metamesh_report;
+  int64_t input_intersections[2] = {-1, -1};  // the inputs' self-intersecting pairs, if a stage counted them
   double t_read = 0, t_sphere = 0, t_warp = 0, t_meta = 0;
 };
 
