@@ -5,7 +5,8 @@
 // intersect at neither end, which the interpolation made), the smallest enclosed volume in the common
 // frame (the pose path's scale taken out) over the smaller end's, and the largest per-frame mean and max
 // of the rigidity error ||J - R|| (engine/morph/rigidity.hpp). The ends' own counts beside them. Also the
-// wall time of the path's set-up and the 9 frames (parallel path). The morph itself is computed once per
+// wall time of the path's set-up and the 9 frames (parallel path). rigid_untangle: the rigid frames with
+// the local smoothing where they intersect themselves (engine/morph/untangle.hpp), its rounds and vertices. The morph itself is computed once per
 // pair, outside the timing. The shared pairs skip without the shared models; --quick runs spot -> cow only.
 #include <benchmark/benchmark.h>
 
@@ -45,7 +46,8 @@ double common_volume(const std::vector<Vec3>& V, const std::vector<Tri>& F, cons
   return signed_volume(TriMesh{V, F}) * at.s * at.s * at.s / at.M.determinant();
 }
 
-void BM_MiddleFrames(benchmark::State& state, const std::string& key, const Input& in, Interpolation mode) {
+void BM_MiddleFrames(benchmark::State& state, const std::string& key, const Input& in, Interpolation mode,
+                     bool untangle) {
   const bool quick = std::getenv("MM_BENCH_QUICK") && std::string(std::getenv("MM_BENCH_QUICK")) == "1";
   if (in.source.empty()) return state.SkipWithError("no shared models");
   if (quick && key != "spot_cow") return state.SkipWithError("skipped in --quick");
@@ -58,9 +60,13 @@ void BM_MiddleFrames(benchmark::State& state, const std::string& key, const Inpu
   double seconds = 0.0;
   for (auto _ : state) {
     Timer timer;
-    const FramePath path(c.start.V, c.end, c.start.F, mode, pose, exec);
+    const FramePath path(c.start.V, c.end, c.start.F, mode, pose, exec, untangle);
     path.frames(t, X);
     seconds = timer.seconds();
+    if (path.untangle()) {
+      state.counters["untangle_rounds"] = path.untangle()->report().rounds;
+      state.counters["untangle_vertices"] = static_cast<double>(path.untangle()->report().vertices);
+    }
   }
   const std::vector<Tri>& F = c.start.F;
   const double v0 = common_volume(X[0], F, pose, 0.0), v1 = common_volume(X[8], F, pose, 1.0);
@@ -116,11 +122,15 @@ void register_all() {
   };
   for (const auto& [key, in] : pairs)
     for (Interpolation mode : {Interpolation::Linear, Interpolation::Pose, Interpolation::Rigid})
-      benchmark::RegisterBenchmark(("BM_MiddleFrames/" + key + "/" + to_string(mode)).c_str(), BM_MiddleFrames, key,
-                                   in, mode)
-          ->Unit(benchmark::kMillisecond)
-          ->Iterations(1)
-          ->UseRealTime();
+      for (bool untangle : {false, true}) {
+        if (untangle && mode != Interpolation::Rigid) continue;
+        const std::string name = std::string(to_string(mode)) + (untangle ? "_untangle" : "");
+        benchmark::RegisterBenchmark(("BM_MiddleFrames/" + key + "/" + name).c_str(), BM_MiddleFrames, key, in,
+                                     mode, untangle)
+            ->Unit(benchmark::kMillisecond)
+            ->Iterations(1)
+            ->UseRealTime();
+      }
 }
 
 }  // namespace

@@ -42,6 +42,9 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
                  "rigid: as-rigid-as-possible in a common frame, pose interpolated; pose: eq. (7) in the common "
                  "frame, pose interpolated; linear: eq. (7) in input coordinates")
       ->capture_default_str();
+  sub.add_flag("!--no-untangle", a.opt.untangle,
+               "rigid: leave the frames as the interpolation makes them, without the local smoothing where "
+               "they intersect themselves");
   sub.add_option("--steps", a.opt.warp.steps, "RBF warp steps K (paper: 10-100)")->capture_default_str();
   sub.add_option("--radius", a.opt.warp.radius, "RBF support radius (chord length on the unit sphere)")
       ->capture_default_str();

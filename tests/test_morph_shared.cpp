@@ -102,6 +102,28 @@ TEST(MorphShared, ArmadilloHomerMiddleFramesIntersectAtMostATenthOfLinears) {
   EXPECT_LE(10 * rigid, linear) << rigid << " against linear's " << linear;
 }
 
+// The untangled rigid frames of spot -> cow (engine/morph/untangle.hpp): its 7 middle frames of 9 have no
+// self-intersecting face pair, where the rigid path alone has some (204) and linear more (1,354).
+TEST(MorphShared, SpotCowUntangledMiddleFramesHaveNoIntersectingPairWhereRigidAloneHas) {
+  const fs::path dir = MM_SHARED_MODELS;
+  const fs::path file = dir / "pairs" / "spot-cow.json";
+  if (!fs::exists(file)) GTEST_SKIP() << "no shared models";
+  MorphOptions opt;
+  opt.features = file.string();
+  const MorphComputation c = compute_morph((dir / "spot.obj").string(), (dir / "cow.off").string(), opt, Exec{});
+  const PosePath pose = pose_path(c, Interpolation::Rigid, Exec{});
+  auto crossings = [&](bool untangle) {
+    const FramePath path(c.start.V, c.end, c.start.F, Interpolation::Rigid, pose, Exec{}, untangle);
+    std::vector<std::vector<Vec3>> X;
+    path.frames({0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}, X);
+    int64_t n = 0;
+    for (const std::vector<Vec3>& x : X) n += count_self_intersections(x, c.start.F, Exec{});
+    return n;
+  };
+  EXPECT_GT(crossings(false), 0);
+  EXPECT_EQ(crossings(true), 0);
+}
+
 TEST(MorphShared, HomerArmadillo) { check_pair("armadillo-homer", true); }
 TEST(MorphShared, CowHorse) { check_pair("cow-horse", false); }
 TEST(MorphShared, HorseCow) { check_pair("cow-horse", true); }

@@ -11,7 +11,7 @@
 namespace mm {
 
 FramePath::FramePath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F,
-                     Interpolation mode, const PosePath& pose, const Exec& exec)
+                     Interpolation mode, const PosePath& pose, const Exec& exec, bool untangle)
     : P0_(P0), P1_(P1), mode_(mode), pose_(pose) {
   if (mode != Interpolation::Rigid) return;
   std::vector<Vec3> C0(P0.size()), C1(P1.size());
@@ -22,6 +22,10 @@ FramePath::FramePath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, c
     }
   });
   rigid_ = std::make_unique<RigidPath>(C0, C1, F, exec);
+  if (untangle)
+    untangle_ = std::make_unique<Untangle>(
+        C0, C1, F, [&](const std::vector<double>& t, std::vector<std::vector<Vec3>>& X) { rigid_->frames(t, X); },
+        exec);
 }
 
 void FramePath::frame(double t, std::vector<Vec3>& out) const {
@@ -45,6 +49,7 @@ void FramePath::frames(const std::vector<double>& t, std::vector<std::vector<Vec
       } else if (t[k] == 1.0) {
         out[k] = P1_;
       } else {
+        if (untangle_) untangle_->apply(t[k], out[k]);
         const PosePath::Placement at = pose_.placement(t[k]);
         for (Vec3& x : out[k]) x = at.place(x);
       }

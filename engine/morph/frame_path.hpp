@@ -10,6 +10,7 @@
 #include "engine/core/mesh.hpp"
 #include "engine/morph/pose_path.hpp"
 #include "engine/morph/rigid_path.hpp"
+#include "engine/morph/untangle.hpp"
 
 namespace mm {
 
@@ -25,9 +26,10 @@ const char* to_string(Interpolation i);
 class FramePath {
  public:
   // P0: positions at t = 0 (source coordinates); P1: at t = 1 (target coordinates); faces F. P0 and P1
-  // are referenced and must outlive the path. `exec` runs the set-up.
+  // are referenced and must outlive the path. `exec` runs the set-up. untangle (rigid only): the rigid
+  // frames corrected where they intersect themselves (engine/morph/untangle.hpp), in the common frame.
   FramePath(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, const std::vector<Tri>& F,
-            Interpolation mode, const PosePath& pose, const Exec& exec);
+            Interpolation mode, const PosePath& pose, const Exec& exec, bool untangle = false);
 
   // Positions at time t, P0 and P1 bitwise at t = 0 and t = 1; out is resized. const and thread-safe.
   void frame(double t, std::vector<Vec3>& out) const;
@@ -35,6 +37,7 @@ class FramePath {
   void frames(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const;
 
   const RigidPath* rigid() const { return rigid_.get(); }  // null unless the mode is rigid
+  const Untangle* untangle() const { return untangle_.get(); }  // null unless rigid with untangle
 
  private:
   const std::vector<Vec3>& P0_;
@@ -42,6 +45,7 @@ class FramePath {
   Interpolation mode_;
   PosePath pose_;
   std::unique_ptr<RigidPath> rigid_;
+  std::unique_ptr<Untangle> untangle_;
 };
 
 // The frames i = 0 .. frames - 1 at t = i / (frames - 1) (one frame: t = 0), each handed to

@@ -334,9 +334,12 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
   nlohmann::json errors = nlohmann::json::object();
   // The frames' path, set up once (the rigid path's factorization) for the frames, the glb and the defects.
   Timer tp;
-  const FramePath path(start.V, end, start.F, opt.interpolation, pose_path(c, opt.interpolation, exec), exec);
+  const FramePath path(start.V, end, start.F, opt.interpolation, pose_path(c, opt.interpolation, exec), exec,
+                       opt.untangle);
   const double t_path = tp.seconds();
   const nlohmann::json rigid_report = path.rigid() ? path.rigid()->report().to_json() : nlohmann::json(nullptr);
+  const nlohmann::json untangle_report =
+      path.untangle() ? path.untangle()->report().to_json() : nlohmann::json(nullptr);
   double t_error = 0.0, t_write = 0.0;
   nlohmann::json glb;  // null when --no-glb
   auto measure = [&] {
@@ -441,6 +444,7 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
       {"metamesh", c.metamesh_report},
       {"approximation_error", errors},
       {"rigid_interpolation", rigid_report},
+      {"untangle", untangle_report},
       {"surface_defects", defects},
       {"glb", glb},
       {"seconds",

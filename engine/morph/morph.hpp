@@ -37,6 +37,8 @@ struct MorphOptions {
   Precision frame_precision = Precision::Single;
   Topology topology = Topology::Metamesh;
   Interpolation interpolation = Interpolation::Rigid;
+  // rigid: the frames smoothed locally where they intersect themselves (engine/morph/untangle.hpp).
+  bool untangle = true;
   SphereOptions sphere;
   WarpOptions warp;
   // Sweeps of area-target relaxation of each warped embedding whose warp went vertex by vertex or held
