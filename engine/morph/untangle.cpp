@@ -6,6 +6,7 @@
 #include "engine/check/surface_defects.hpp"
 #include "engine/core/parallel.hpp"
 #include "engine/core/timer.hpp"
+#include "engine/metamesh/face_grid.hpp"
 
 namespace mm {
 namespace {
@@ -22,6 +23,49 @@ std::vector<std::vector<int32_t>> vertex_rings(size_t n, const std::vector<Tri>&
     r.erase(std::unique(r.begin(), r.end()), r.end());
   }
   return ring;
+}
+
+// The intersecting pairs of (X, F) with a dirty face, sorted, all of them (the same as those of a count
+// over the whole mesh): the candidates are the dirty faces and the faces whose box meets one of theirs
+// (a grid of the dirty faces' boxes, rounded outwards), counted as one face set.
+std::vector<Pair> pairs_of_dirty(const std::vector<Vec3>& X, const std::vector<Tri>& F,
+                                 const std::vector<uint8_t>& dirty, const Exec& exec) {
+  auto box = [&](int32_t f, Vec3& lo, Vec3& hi) {
+    const Tri& t = F[f];
+    lo = X[t[0]].cwiseMin(X[t[1]]).cwiseMin(X[t[2]]), hi = X[t[0]].cwiseMax(X[t[1]]).cwiseMax(X[t[2]]);
+  };
+  const int32_t n = static_cast<int32_t>(F.size());
+  std::vector<uint8_t> skip(F.size());
+  double extent = 0.0;
+  int64_t count = 0;
+  Vec3 lo, hi;
+  for (int32_t f = 0; f < n; ++f) {
+    skip[f] = !dirty[f];
+    if (dirty[f]) box(f, lo, hi), extent += (hi - lo).maxCoeff(), ++count;
+  }
+  if (count == 0) return {};
+  std::vector<Tri> sub;
+  std::vector<int32_t> global;
+  if (2 * count > n) {  // most faces: the whole mesh
+    sub = F, global.resize(F.size());
+    for (int32_t f = 0; f < n; ++f) global[f] = f;
+  } else {
+    FaceGrid grid;
+    grid.build(4.0 * std::max(extent / static_cast<double>(count), 1e-300), n, skip, box);
+    for (int32_t f = 0; f < n; ++f) {
+      box(f, lo, hi);
+      bool near = false;
+      grid.query(lo, hi, [&](int32_t) { near = true; });
+      if (near) sub.push_back(F[f]), global.push_back(f);
+    }
+  }
+  std::vector<Pair> p, out;
+  count_self_intersections(X, sub, exec, &p);
+  for (const Pair& q : p) {
+    const Pair g = {global[q.first], global[q.second]};
+    if (dirty[g.first] || dirty[g.second]) out.push_back(g);
+  }
+  return out;
 }
 
 double ease(double t) {
@@ -58,18 +102,25 @@ Untangle::Untangle(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, con
                                   15 / 16., 31 / 32.};
   std::vector<std::vector<Vec3>> raw;
   frames(ts, raw);
-  std::vector<std::vector<Pair>> found(ts.size());
-  // The new pairs of every sample time under the current rounds, into found; their number.
+  // Per sample time: every intersecting pair of the corrected frame (sorted), and the new ones among them.
+  std::vector<std::vector<Pair>> all(ts.size()), found(ts.size());
+  std::vector<uint8_t> dirty(F.size(), 1);  // faces a corner of which the last round moved: all at first
+  // The pairs of every sample time under the current rounds: those of the dirty faces counted again, the
+  // others kept; the new ones into found; their number.
   auto count = [&] {
     mm::for_range(exec, size_t{0}, ts.size(), 1, [&](size_t lo, size_t hi) {
       for (size_t k = lo; k < hi; ++k) {
         std::vector<Vec3> X = raw[k];
         apply(ts[k], X);
-        std::vector<Pair> all;
-        count_self_intersections(X, F, exec, &all);
+        std::vector<Pair> kept;
+        for (const Pair& p : all[k])
+          if (!dirty[p.first] && !dirty[p.second]) kept.push_back(p);
+        const std::vector<Pair> again = pairs_of_dirty(X, F, dirty, exec);
+        all[k].clear();
+        std::merge(kept.begin(), kept.end(), again.begin(), again.end(), std::back_inserter(all[k]));
         found[k].clear();
         const std::vector<uint8_t>& own = at_end[ts[k] < 0.5 ? 0 : 1];  // the nearer end's
-        for (const Pair& p : all)
+        for (const Pair& p : all[k])
           if (!own[p.first] && !own[p.second]) found[k].push_back(p);
       }
     });
@@ -101,6 +152,7 @@ Untangle::Untangle(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1, con
       begin = end;
     }
     std::sort(region.begin(), region.end());
+    for (size_t f = 0; f < F.size(); ++f) dirty[f] = in[F[f][0]] || in[F[f][1]] || in[F[f][2]];
     rounds.push_back(std::move(region));
     set_rounds(rounds, ring);
     total = count();

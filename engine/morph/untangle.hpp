@@ -19,7 +19,9 @@
 // times, grown by 1 + r / 3 rings in round r. It stops when none is left, after kMaxRounds, or when
 // kPatience rounds in a row have not lowered the count, and keeps the rounds up to the lowest count (no
 // round at all when none lowers it). So at the sample times the correction never adds an intersection,
-// and between them it is the same smoothing, eased. It does not depend on the thread count.
+// and between them it is the same smoothing, eased. A round moves only its own vertices, so after the
+// first count only the pairs of the faces it moved are counted again (the same pairs as a whole count).
+// It does not depend on the thread count.
 #pragma once
 #include <cstdint>
 #include <functional>
