@@ -3,11 +3,13 @@
 // when both inputs intersect themselves, as on cow -> horse): the overlay of a bumpy jittered icosphere
 // (2562 vertices) and a jittered octahedral ellipsoid (4098 vertices). The parallel run checks its mesh
 // against the serial one and reports a mismatch as an error. Counters: overlay and result sizes, passes.
-// BM_OnSphere: the presimplification of one clean input (engine/metamesh/simplify_on_sphere.hpp), a bumpy
-// jittered icosphere of 40,962 vertices, to 0.001 of its diagonal: checked:0 is simplify_on_sphere, which
-// counts the input's and the result's intersections instead of checking every collapse; checked:1 is the
-// same simplification with the exact check per collapse, as it ran on every input before. The result must
-// be the same mesh on both, and on both paths (a mismatch is an error).
+// BM_OnSphere: the presimplification of one input (engine/metamesh/simplify_on_sphere.hpp), a bumpy
+// jittered icosphere of 40,962 vertices, to 0.001 of its diagonal; pierced:1 has one vertex pulled through
+// the far side, so that it intersects itself there. checked:0 is simplify_on_sphere, which checks the
+// intersections per collapse only near where the input intersects itself (nowhere on the clean one) and
+// counts the result's afterwards; checked:1 is the same simplification with the exact check on every
+// collapse, as it ran on every input before. The result must be the same mesh on both, and on both paths
+// (a mismatch is an error).
 #include <benchmark/benchmark.h>
 
 
@@ -57,14 +59,18 @@ void BM_TwoEnded(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(r.collapses), benchmark::Counter::kIsIterationInvariantRate);
 }
 
-const fixtures::Input& clean_input() {
-  static const fixtures::Input in = fixtures::make_input(0, 6, 2, 7);
-  return in;
+const fixtures::Input& input(bool pierced) {
+  static const fixtures::Input clean = fixtures::make_input(0, 6, 2, 7), through = [] {
+    fixtures::Input in = fixtures::make_input(0, 6, 2, 7);
+    in.mesh.V[0] *= -1.5;
+    return in;
+  }();
+  return pierced ? through : clean;
 }
 
 // simplify_on_sphere's result, or with `checked` the one-ended simplification checking every collapse.
-std::vector<Tri> on_sphere(bool checked, const Exec& exec, TwoEndedReport& r) {
-  const fixtures::Input& in = clean_input();
+std::vector<Tri> on_sphere(bool pierced, bool checked, const Exec& exec, TwoEndedReport& r) {
+  const fixtures::Input& in = input(pierced);
   if (!checked) {
     SphereSimplified s = simplify_on_sphere(in.mesh, in.S, 0.001, {}, exec);
     r = s.report;
@@ -78,16 +84,17 @@ std::vector<Tri> on_sphere(bool checked, const Exec& exec, TwoEndedReport& r) {
 }
 
 void BM_OnSphere(benchmark::State& state) {
-  const bool checked = state.range(0) != 0, serial = state.range(1) != 0;
-  clean_input();
+  const bool pierced = state.range(0) != 0, checked = state.range(1) != 0, serial = state.range(2) != 0;
+  input(pierced);
   std::vector<Tri> F;
   TwoEndedReport r;
-  for (auto _ : state) F = on_sphere(checked, Exec{serial, 0}, r);
-  static const std::vector<Tri> reference = [] {
+  for (auto _ : state) F = on_sphere(pierced, checked, Exec{serial, 0}, r);
+  static std::vector<Tri> reference[2];
+  if (reference[pierced].empty()) {
     TwoEndedReport unused;
-    return on_sphere(false, Exec{true, 0}, unused);
-  }();
-  if (F != reference) state.SkipWithError("serial/parallel mismatch: the simplified meshes differ");
+    reference[pierced] = on_sphere(pierced, false, Exec{true, 0}, unused);
+  }
+  if (F != reference[pierced]) state.SkipWithError("serial/parallel mismatch: the simplified meshes differ");
   state.counters["vertices"] = static_cast<double>(r.vertices);
   state.counters["collapses_per_s"] =
       benchmark::Counter(static_cast<double>(r.collapses), benchmark::Counter::kIsIterationInvariantRate);
@@ -95,7 +102,7 @@ void BM_OnSphere(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_OnSphere)->ArgNames({"checked", "serial"})->ArgsProduct({{1, 0}, {1, 0}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OnSphere)->ArgNames({"pierced", "checked", "serial"})->ArgsProduct({{0, 1}, {1, 0}, {1, 0}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TwoEnded)->ArgName("serial")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

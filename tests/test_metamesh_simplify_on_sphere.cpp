@@ -71,6 +71,26 @@ TEST(SimplifyOnSphere, CleanInputSkipsThePerCollapseCheckWithTheCheckedResult) {
   EXPECT_EQ(self.source_pos, r.mesh.V);
 }
 
+// An input that intersects itself (one vertex pulled out through the far side) is checked per collapse
+// only near its intersecting faces; its result intersects itself only there, and where the check refuses
+// nothing elsewhere it is the mesh that checking every collapse gives.
+TEST(SimplifyOnSphere, InputThatIntersectsItselfIsCheckedOnlyNearThereWithTheCheckedResult) {
+  Input in = make_input(0, 5, 1, 11);
+  in.mesh.V[0] *= -1.5;
+  std::vector<std::pair<int32_t, int32_t>> own;
+  ASSERT_GT(count_self_intersections(in.mesh.V, in.mesh.F, {}, &own), 0);
+  const SphereSimplified r = simplify_on_sphere(in.mesh, in.S, 0.003, {}, {});
+  EXPECT_EQ(r.input_self_intersections, static_cast<int64_t>(own.size()));
+  EXPECT_TRUE(r.checked_near_only);
+  EXPECT_EQ(r.runs, 1);
+  Overlay self = overlay_of_itself(in.mesh, in.S);
+  TwoEndedOptions opt;
+  opt.tolerance = 0.003, opt.one_ended = true, opt.check_intersections[0] = true;
+  simplify_two_ended(self, opt, {});
+  EXPECT_EQ(self.F, r.mesh.F);
+  EXPECT_EQ(self.source_pos, r.mesh.V);
+}
+
 // The morph mesh's pipeline on two simplified inputs: without the removed vertices carried as points,
 // the simplification of the overlay bounds only the simplified inputs' vertices; with them, every vertex
 // of both full inputs is within its tolerance of the morph mesh at its end.

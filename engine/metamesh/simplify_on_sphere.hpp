@@ -7,11 +7,13 @@
 // their input positions and their sphere positions. A collapse is refused when the spherical embedding
 // would not stay valid (exact orient_sphere), when a new face folds or is a needle, when a new face meets
 // another (exact), or when a removed vertex lies farther than the tolerance from the face that covers it
-// on the sphere. The intersection check runs per collapse only on an input that intersects itself; a
-// clean input is simplified without it and the result is checked afterwards, whole
-// (engine/check/surface_defects.hpp), and if it intersects itself the simplification runs again with
-// the check per collapse (as the overlay's simplification does in engine/morph/morph.cpp). Either way a
-// clean input gives a clean result, decided exactly; where the check would refuse no collapse, the
+// on the sphere. The intersection check runs per collapse only where the input intersects itself: a
+// clean input is simplified without it, and one that intersects itself with it only on the collapses
+// whose new fan's box meets the box of one of its intersecting faces (TwoEndedOptions::check_near). The
+// result is then checked whole (engine/check/surface_defects.hpp): every face of an intersecting pair
+// must meet such a box (so it was made by a checked collapse, or is the input's own), or the
+// simplification runs again with the check on every collapse. Either way the result intersects itself
+// only where the input does, in pieces, decided exactly; where the check would refuse no collapse, the
 // result is the one it gives.
 // Invariant: the result is closed, 2-manifold, genus 0, its embedding valid, and it does not depend on the
 // thread count. The removed vertices are then carried into the overlay's simplification as points
@@ -34,7 +36,8 @@ struct SphereSimplified {
   TwoEndedReport report;
   int64_t input_self_intersections = 0;  // of the input (count_self_intersections)
   bool checked_per_collapse = false;     // the intersection check ran per collapse in the run kept
-  int32_t runs = 0;                      // 2 when the unchecked run's result intersected itself
+  bool checked_near_only = false;        // ... only near the input's own intersections
+  int32_t runs = 0;                      // 2 when the first run's result intersected itself elsewhere
 };
 
 // mesh and S: an input and its valid spherical embedding. tolerance: relative to mesh's bounding-box

@@ -106,6 +106,7 @@ class TwoEnded {
       diag_[e] = std::max((hi - lo).norm(), 1e-300);
       P_[e].resize(n);
       for (int32_t i = 0; i < n; ++i) P_[e][i] = (P[order_[i]] - centre_[e]) / diag_[e];
+      build_zone(e, opt.check_near[e]);
     }
     // Faces ordered by their smallest (Morton-ordered) corner, so that a star's faces are close in memory.
     {
@@ -175,6 +176,33 @@ class TwoEnded {
       });
       grid_[e].reserve_inserted(grid_[e].built());  // grids_stale() lets in half the built entries, then a pass
     });
+  }
+
+  // The zone of end e (TwoEndedOptions::check_near) in the internal coordinates, each box grown by 1e-6
+  // (of the diagonal): a box the caller computes from the same positions in its own coordinates, within
+  // rounding, meets the grown one.
+  void build_zone(int e, const std::vector<std::pair<Vec3, Vec3>>& boxes) {
+    zoned_[e] = check_[e] && !boxes.empty();
+    if (!zoned_[e]) return;
+    std::vector<std::pair<Vec3, Vec3>> b(boxes.size());
+    double extent = 0.0;
+    for (size_t i = 0; i < b.size(); ++i) {
+      b[i].first = (((boxes[i].first - centre_[e]) / diag_[e]).array() - 1e-6).matrix();
+      b[i].second = (((boxes[i].second - centre_[e]) / diag_[e]).array() + 1e-6).matrix();
+      extent += (b[i].second - b[i].first).maxCoeff();
+    }
+    zone_[e].build(4.0 * extent / static_cast<double>(b.size()), static_cast<int32_t>(b.size()),
+                   std::vector<uint8_t>(b.size(), 0), [&](int32_t i, Vec3& lo, Vec3& hi) {
+                     lo = b[i].first, hi = b[i].second;
+                   });
+  }
+
+  // A fan with box [lo, hi] at end e is checked for intersections: everywhere, or where it meets the zone.
+  bool in_zone(int e, const Vec3& lo, const Vec3& hi) const {
+    if (!zoned_[e]) return true;
+    bool near = false;
+    zone_[e].query(lo, hi, [&](int32_t) { near = true; });
+    return near;
   }
 
   // f(e) for each end whose intersections are checked (its grid), the two side by side.
@@ -754,7 +782,7 @@ class TwoEnded {
       for (int32_t i = 0; i < j; ++i)
         for (int32_t k = i + 2; k < j; ++k)
           if (faces_intersect(P, s.fresh[i], s.fresh[k])) return false;
-      if (!check_[e]) continue;
+      if (!check_[e] || !in_zone(e, lo, hi)) continue;
       // Each face once: a per-thread stamp per face slot (faces are never added).
       thread_local std::vector<uint32_t> seen;
       thread_local uint32_t stamp = 0;
@@ -866,6 +894,8 @@ class TwoEnded {
   const Exec& exec_;
   const int ends_;                   // the ends checked: 1 when one_ended
   bool check_[2] = {false, false};   // the exact intersection check, per end
+  bool zoned_[2] = {false, false};   // ... only on fans that meet zone_[e] (TwoEndedOptions::check_near)
+  FaceGrid zone_[2];
   Vec3 centre_[2];                   // each end's bounding-box centre and diagonal: P_ = (p - centre) / diag
   double diag_[2] = {1.0, 1.0};
   std::vector<int32_t> order_;  // internal vertex -> overlay vertex

@@ -24,6 +24,7 @@
 // collapse order; the parallel path only computes the initial costs, with the same result).
 #pragma once
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "engine/core/exec.hpp"
@@ -44,6 +45,11 @@ struct TwoEndedOptions {
   double min_shape = 0.02;      // 4 sqrt(3) area / sum of squared edges of a new face
   int32_t rounds = 2;           // retries of every refused candidate once none is left
   bool check_intersections[2] = {true, true};  // the exact intersection check, per end (source, target)
+  // Per end: if not empty, the intersection check runs only on a collapse whose new fan's box meets one
+  // of these boxes (in the overlay's coordinates at that end; grown by 1e-6 of its diagonal), e.g. those
+  // of the faces where an input intersects itself. A face elsewhere may then meet another: the caller
+  // verifies the result (engine/metamesh/simplify_on_sphere.cpp).
+  std::vector<std::pair<Vec3, Vec3>> check_near[2];
   std::vector<int32_t> pinned;  // vertices never removed
   // Both ends are one surface: everything is checked at the source end only (simplify_on_sphere). The
   // overlay's target_pos is not read (it may be empty), and on return it equals source_pos.

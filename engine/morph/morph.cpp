@@ -157,6 +157,7 @@ nlohmann::json presimplification_json(const SphereSimplified& s) {
   nlohmann::json j = s.report;
   j["input_self_intersections"] = s.input_self_intersections;
   j["checked_per_collapse"] = s.checked_per_collapse;
+  j["checked_near_only"] = s.checked_near_only;
   j["runs"] = s.runs;
   return j;
 }
