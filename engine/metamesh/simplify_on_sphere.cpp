@@ -8,19 +8,11 @@
 #include "engine/check/closest_point.hpp"
 #include "engine/check/surface_defects.hpp"
 #include "engine/core/error.hpp"
-#include "engine/metamesh/face_grid.hpp"
+#include "engine/metamesh/intersection_zone.hpp"
 #include "engine/metamesh/map_to_surface.hpp"
 #include "kernels/locate.hpp"
 
 namespace mm {
-
-namespace {
-
-std::pair<Vec3, Vec3> box_of(const std::vector<Vec3>& V, const Tri& t) {
-  return {V[t[0]].cwiseMin(V[t[1]]).cwiseMin(V[t[2]]), V[t[0]].cwiseMax(V[t[1]]).cwiseMax(V[t[2]])};
-}
-
-}  // namespace
 
 Overlay overlay_of_itself(const TriMesh& mesh, const std::vector<Vec3>& S) {
   Overlay self;
@@ -42,31 +34,7 @@ SphereSimplified simplify_on_sphere(const TriMesh& mesh, const std::vector<Vec3>
   SphereSimplified r;
   std::vector<std::pair<int32_t, int32_t>> pairs;
   r.input_self_intersections = count_self_intersections(mesh.V, mesh.F, exec, &pairs);
-  // The zone: the boxes of the input's faces that intersect; and whether a face's box meets it.
-  std::vector<std::pair<Vec3, Vec3>> zone;
-  std::vector<uint8_t> listed(mesh.F.size(), 0);
-  for (const auto& [a, b] : pairs)
-    for (int32_t f : {a, b})
-      if (!listed[f]) listed[f] = 1, zone.push_back(box_of(mesh.V, mesh.F[f]));
-  FaceGrid grid;
-  if (!zone.empty()) {
-    double extent = 0.0;
-    for (const auto& [lo, hi] : zone) extent += (hi - lo).maxCoeff();
-    grid.build(4.0 * std::max(extent / static_cast<double>(zone.size()), 1e-300), static_cast<int32_t>(zone.size()),
-               std::vector<uint8_t>(zone.size(), 0), [&](int32_t i, Vec3& lo, Vec3& hi) {
-                 lo = zone[i].first, hi = zone[i].second;
-               });
-  }
-  // Exactly, in doubles (the grid only finds the candidates): the check's zone, grown by 1e-6 of the
-  // diagonal in its own coordinates, then surely holds the fan that made the face.
-  auto in_zone = [&](const std::vector<Vec3>& V, const Tri& t) {
-    const auto [lo, hi] = box_of(V, t);
-    bool near = false;
-    grid.query(lo, hi, [&](int32_t i) {
-      near = near || ((lo.array() <= zone[i].second.array()).all() && (zone[i].first.array() <= hi.array()).all());
-    });
-    return near;
-  };
+  const IntersectionZone zone(mesh.V, mesh.F, pairs);
   Overlay self;
   // First run: a clean input unchecked, one that intersects itself checked only near where it does.
   // Second run, if the first's result intersects itself elsewhere: checked everywhere.
@@ -77,7 +45,7 @@ SphereSimplified simplify_on_sphere(const TriMesh& mesh, const std::vector<Vec3>
     opt.tolerance = tolerance;
     opt.one_ended = true;
     opt.check_intersections[0] = everywhere || !zone.empty();
-    if (!everywhere) opt.check_near[0] = zone;
+    if (!everywhere) opt.check_near[0] = zone.boxes();
     opt.pinned = pinned;
     r.report = simplify_two_ended(self, opt, exec);
     r.checked_per_collapse = opt.check_intersections[0];
@@ -85,10 +53,7 @@ SphereSimplified simplify_on_sphere(const TriMesh& mesh, const std::vector<Vec3>
     if (everywhere) break;
     std::vector<std::pair<int32_t, int32_t>> left;
     count_self_intersections(self.source_pos, self.F, exec, &left);
-    bool ok = true;
-    for (const auto& [a, b] : left)
-      ok = ok && in_zone(self.source_pos, self.F[a]) && in_zone(self.source_pos, self.F[b]);
-    if (ok) break;
+    if (zone.holds(self.source_pos, self.F, left)) break;
   }
   r.mesh.V = std::move(self.source_pos);
   r.mesh.F = std::move(self.F);
