@@ -155,20 +155,36 @@ TEST_F(GltfWrite, ReportedKeyErrorIsTheFilesErrorHalfwayBetweenKeys) {
             r.key_error_relative / 10);
 }
 
-TEST_F(GltfWrite, AutoKeysAreTheFewestLevelWithinTheTolerance) {
+TEST_F(GltfWrite, AutoKeysAreWithinTheToleranceWithNoMoreThanTheEvenLevelThatIs) {
   GlbOptions opt;  // keys = 0: auto
   opt.key_error = 0.003;
   const GlbReport r = write_glb(file("a.glb"), path.mesh.F, path, false, opt, Exec{});
   EXPECT_LE(r.key_error_relative, opt.key_error);
   ASSERT_GT(r.keys, 2);
-  EXPECT_EQ((r.keys - 1) & (r.keys - 2), 0) << r.keys;  // 2^j + 1 keys
-  // The level below is over the tolerance.
-  opt.keys = (r.keys - 1) / 2 + 1;
-  EXPECT_GT(write_glb(file("b.glb"), path.mesh.F, path, false, opt, Exec{}).key_error_relative, 0.003);
-  // And the file is what a fixed K gives.
-  opt.keys = r.keys;
-  write_glb(file("c.glb"), path.mesh.F, path, false, opt, Exec{});
-  EXPECT_EQ(fs::file_size(file("a.glb")), fs::file_size(file("c.glb")));
+  // The fewest evenly spaced 2^j + 1 keys within the tolerance: at least as many.
+  int32_t even = 3;
+  for (; even <= 65; even = 2 * even - 1) {
+    opt.keys = even;
+    if (write_glb(file("b.glb"), path.mesh.F, path, false, opt, Exec{}).key_error_relative <= 0.003) break;
+  }
+  EXPECT_LE(r.keys, even);
+}
+
+// A path that bends only near its start (a vertex swept along a quarter circle over t in [0, 0.1], then
+// still): the keys gather there, fewer than evenly spaced ones need.
+TEST_F(GltfWrite, AutoKeysGatherWhereThePathBends) {
+  const std::vector<Vec3> P0 = at(0);
+  const PositionsAt bend = [&](double t, std::vector<Vec3>& out) {
+    out = P0;
+    const double a = 0.5 * M_PI * std::min(t / 0.1, 1.0);
+    out[0] += Vec3(std::cos(a) - 1.0, std::sin(a), 0.0);
+  };
+  GlbOptions opt;
+  opt.key_error = 0.002;
+  const GlbReport r = write_glb(file("a.glb"), path.mesh.F, bend, false, opt, Exec{});
+  EXPECT_LE(r.key_error_relative, opt.key_error);
+  opt.keys = 2 * (r.keys - 1) + 1;  // twice as many intervals, evenly spaced: still over the tolerance
+  EXPECT_GT(write_glb(file("b.glb"), path.mesh.F, bend, false, opt, Exec{}).key_error_relative, 0.002);
 }
 
 TEST_F(GltfWrite, LinearPathIsOneTargetAndExact) {

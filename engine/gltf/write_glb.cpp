@@ -197,11 +197,10 @@ Eigen::AlignedBox3d bounds(const std::vector<Vec3>& V) {
   return b;
 }
 
-// Largest distance between the chords of consecutive keys P and the exact positions M halfway between.
-double chord_error(const std::vector<std::vector<Vec3>>& P, const std::vector<std::vector<Vec3>>& M, double diag) {
+// Largest distance between the chord of keys a and b and the exact positions m halfway between.
+double chord_error(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const std::vector<Vec3>& m, double diag) {
   double e = 0;
-  for (size_t k = 0; k < M.size(); ++k)
-    for (size_t i = 0; i < M[k].size(); ++i) e = std::max(e, (0.5 * (P[k][i] + P[k + 1][i]) - M[k][i]).norm());
+  for (size_t i = 0; i < m.size(); ++i) e = std::max(e, (0.5 * (a[i] + b[i]) - m[i]).norm());
   return e / std::max(diag, 1e-300);
 }
 
@@ -213,9 +212,11 @@ GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const Po
   Timer timer;
   GlbReport rep;
 
-  // The key frames, evenly spaced. A linear path: its two ends. Fixed K: K keys, checked halfway between.
-  // Auto: 2, 3, 5, 9, ... keys, each level's midpoints the next level's new keys, until the error halfway
-  // between keys is within opt.key_error (or kMaxAutoKeys).
+  // The key frames. A linear path: its two ends. Fixed K: K keys evenly spaced, checked halfway between.
+  // Auto: from the two ends, every interval whose chord is farther than opt.key_error from the exact
+  // path halfway is split there (its midpoint becomes a key), the worst first while under kMaxAutoKeys,
+  // until none is: keys are denser where the path bends, and the file holds no more targets than that
+  // needs.
   std::vector<double> T = {0.0, 1.0};
   if (!linear && opt.keys > 2) {
     T.resize(opt.keys);
@@ -223,24 +224,46 @@ GlbReport write_glb(const std::string& path, const std::vector<Tri>& F, const Po
   }
   std::vector<std::vector<Vec3>> P = evaluate(at, T, exec);
   const double diag = std::max(bounds(P.front()).diagonal().norm(), bounds(P.back()).diagonal().norm());
+  // Per interval: its chord error (-1: not measured yet) and the exact positions at its midpoint.
+  std::vector<double> err(T.size() - 1, -1.0);
+  std::vector<std::vector<Vec3>> M(T.size() - 1);
   while (!linear) {
-    std::vector<double> mid(T.size() - 1);
-    for (size_t k = 0; k + 1 < T.size(); ++k) mid[k] = 0.5 * (T[k] + T[k + 1]);
-    std::vector<std::vector<Vec3>> M = evaluate(at, mid, exec);
-    rep.key_error_relative = chord_error(P, M, diag);
+    std::vector<size_t> todo;
+    std::vector<double> mid;
+    for (size_t k = 0; k < err.size(); ++k)
+      if (err[k] < 0) todo.push_back(k), mid.push_back(0.5 * (T[k] + T[k + 1]));
+    std::vector<std::vector<Vec3>> Mt = evaluate(at, mid, exec);
+    for (size_t j = 0; j < todo.size(); ++j) {
+      const size_t k = todo[j];
+      M[k] = std::move(Mt[j]);
+      err[k] = chord_error(P[k], P[k + 1], M[k], diag);
+    }
+    rep.key_error_relative = *std::max_element(err.begin(), err.end());
     if (opt.keys != 0 || rep.key_error_relative <= opt.key_error || int32_t(T.size()) >= kMaxAutoKeys) break;
-    std::vector<double> T2;
-    std::vector<std::vector<Vec3>> P2;
+    std::vector<size_t> over;  // worst first (ties: earlier first)
+    for (size_t k = 0; k < err.size(); ++k)
+      if (err[k] > opt.key_error) over.push_back(k);
+    std::stable_sort(over.begin(), over.end(), [&](size_t a, size_t b) { return err[a] > err[b]; });
+    over.resize(std::min(over.size(), size_t(kMaxAutoKeys) - T.size()));
+    std::vector<uint8_t> split(err.size(), 0);
+    for (size_t k : over) split[k] = 1;
+    std::vector<double> T2, err2;
+    std::vector<std::vector<Vec3>> P2, M2;
     for (size_t k = 0; k < T.size(); ++k) {
       T2.push_back(T[k]);
       P2.push_back(std::move(P[k]));
-      if (k < mid.size()) {
-        T2.push_back(mid[k]);
+      if (k + 1 == T.size()) break;
+      if (split[k]) {
+        T2.push_back(0.5 * (T[k] + T[k + 1]));
         P2.push_back(std::move(M[k]));
+        err2.insert(err2.end(), {-1.0, -1.0});
+        M2.resize(M2.size() + 2);
+      } else {
+        err2.push_back(err[k]);
+        M2.push_back(std::move(M[k]));
       }
     }
-    T = std::move(T2);
-    P = std::move(P2);
+    T = std::move(T2), P = std::move(P2), err = std::move(err2), M = std::move(M2);
   }
   const int32_t K = int32_t(T.size());
   rep.keys = K;

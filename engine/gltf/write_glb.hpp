@@ -1,11 +1,12 @@
 // The morph as a binary glTF 2.0 file (Khronos glTF 2.0 specification, 3.7.2.2 "Morph Targets" and
 // 3.11 "Animations"), written with tinygltf. One mesh: the morph mesh with its positions and normals at
-// t = 0 as the base. K key frames of the interpolation at t_k = k / (K - 1) become K - 1 morph targets,
-// target k holding the position (and normal) deltas P(t_k) - P(0); an animation of the mesh weights
-// blends consecutive key frames: on [t_{k-1}, t_k] target k - 1 goes from weight 1 to 0 and target k
-// from 0 to 1, so the file plays the key frames' piecewise linear path over `duration` seconds. A
-// linear interpolation is exact with one target (K = 2). K is given, or chosen: the fewest keys, doubling
-// the intervals, whose chords are within a tolerance of the exact path halfway between keys.
+// t = 0 as the base. K key frames of the interpolation at times t_0 = 0 < t_1 < ... < t_{K-1} = 1 become
+// K - 1 morph targets, target k holding the position (and normal) deltas P(t_k) - P(0); an animation of
+// the mesh weights blends consecutive key frames: on [t_{k-1}, t_k] target k - 1 goes from weight 1 to 0
+// and target k from 0 to 1, so the file plays the key frames' piecewise linear path over `duration`
+// seconds. A linear interpolation is exact with one target (K = 2). K is given (evenly spaced keys), or
+// chosen: from the two ends, each interval whose chord is farther than a tolerance from the exact path
+// halfway is split there, until none is (keys are denser where the path bends).
 //
 // Compression: `quantize` stores positions and position deltas as 16-bit normalized integers and
 // normals as 8-bit ones (KHR_mesh_quantization, quantized with meshoptimizer), the node's scale and
@@ -30,8 +31,8 @@ enum class GlbCompression { None, Quantize };
 
 struct GlbOptions {
   bool enabled = true;
-  // Key frames of a non-linear path (t = 0 and t = 1 included), >= 2; 0: the fewest of 2, 3, 5, 9, ...
-  // 65 whose path is within key_error of the exact one halfway between keys.
+  // Key frames of a non-linear path (t = 0 and t = 1 included), >= 2, evenly spaced; 0: intervals split
+  // where the chord is farther than key_error from the exact path halfway, up to 65 keys.
   int32_t keys = 0;
   double key_error = 0.002;  // relative to the bounding-box diagonal
   double duration = 2.0;   // seconds the animation takes
