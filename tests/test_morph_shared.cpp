@@ -74,6 +74,16 @@ void check_pair(const std::string& pair, bool reverse) {
               target.c_str(), c.start.V.size(), h0, h1);
 }
 
+// The self-intersecting face pairs of the 7 middle frames of 9 (t = 1/8 .. 7/8) of the morph's path.
+int64_t middle_crossings(const MorphComputation& c, Interpolation mode, bool untangle) {
+  const FramePath path(c.start.V, c.end, c.start.F, mode, pose_path(c, mode, Exec{}), Exec{}, untangle);
+  std::vector<std::vector<Vec3>> X;
+  path.frames({0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}, X);
+  int64_t n = 0;
+  for (const std::vector<Vec3>& x : X) n += count_self_intersections(x, c.start.F, Exec{});
+  return n;
+}
+
 }  // namespace
 
 TEST(MorphShared, ArmadilloHomer) { check_pair("armadillo-homer", false); }
@@ -89,15 +99,8 @@ TEST(MorphShared, ArmadilloHomerMiddleFramesIntersectAtMostATenthOfLinears) {
   opt.features = file.string();
   const MorphComputation c =
       compute_morph((dir / "armadillo.obj").string(), (dir / "homer.obj").string(), opt, Exec{});
-  auto crossings = [&](Interpolation mode) {
-    const FramePath path(c.start.V, c.end, c.start.F, mode, pose_path(c, mode, Exec{}), Exec{});
-    std::vector<std::vector<Vec3>> X;
-    path.frames({0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}, X);
-    int64_t n = 0;
-    for (const std::vector<Vec3>& x : X) n += count_self_intersections(x, c.start.F, Exec{});
-    return n;
-  };
-  const int64_t rigid = crossings(Interpolation::Rigid), linear = crossings(Interpolation::Linear);
+  const int64_t rigid = middle_crossings(c, Interpolation::Rigid, false),
+                linear = middle_crossings(c, Interpolation::Linear, false);
   EXPECT_GT(linear, 0);
   EXPECT_LE(10 * rigid, linear) << rigid << " against linear's " << linear;
 }
@@ -111,17 +114,8 @@ TEST(MorphShared, SpotCowUntangledMiddleFramesHaveNoIntersectingPairWhereRigidAl
   MorphOptions opt;
   opt.features = file.string();
   const MorphComputation c = compute_morph((dir / "spot.obj").string(), (dir / "cow.off").string(), opt, Exec{});
-  const PosePath pose = pose_path(c, Interpolation::Rigid, Exec{});
-  auto crossings = [&](bool untangle) {
-    const FramePath path(c.start.V, c.end, c.start.F, Interpolation::Rigid, pose, Exec{}, untangle);
-    std::vector<std::vector<Vec3>> X;
-    path.frames({0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}, X);
-    int64_t n = 0;
-    for (const std::vector<Vec3>& x : X) n += count_self_intersections(x, c.start.F, Exec{});
-    return n;
-  };
-  EXPECT_GT(crossings(false), 0);
-  EXPECT_EQ(crossings(true), 0);
+  EXPECT_GT(middle_crossings(c, Interpolation::Rigid, false), 0);
+  EXPECT_EQ(middle_crossings(c, Interpolation::Rigid, true), 0);
 }
 
 TEST(MorphShared, HomerArmadillo) { check_pair("armadillo-homer", true); }
