@@ -9,13 +9,13 @@
 // continuous function of t: P is a sequence of rounds, each kIterations Jacobi steps x <- x / 2 + (mean
 // of the neighbours) / 2 on its own vertex set (every other vertex held). A frame X(t) becomes
 // X(t) + s(t) (P X(t) - X(t)), where s(t) = h(min(t, 1 - t) / tau), h(x) = x^2 (3 - 2x) up to x = 1 and 1
-// beyond, tau = 1/8: s vanishes at both ends with its derivative, so t = 0 and t = 1 are the ends bit
-// for bit and the animation eases in and out of the correction.
+// beyond, tau = kTau = 1/16: s vanishes at both ends with its derivative, so t = 0 and t = 1 are the ends
+// bit for bit and the animation eases in and out of the correction.
 //
-// Construction, decided by exact counts (engine/check/surface_defects.hpp): at the sample times
-// t = k / 16, k = 1 .. 15 (which include the 9-frame times and the report's 1/4, 1/2, 3/4), the face pairs
-// that intersect in the corrected frame but at neither end (the ends' own intersections are the inputs'
-// and stay) are counted. While some are left, a round is added: the corners of those faces at all sample
+// Construction, decided by exact counts (engine/check/surface_defects.hpp): at the 11 sample times 1/32,
+// 1/16, k/8 (k = 1 .. 7), 15/16 and 31/32 (which include the 9-frame times and the report's 1/4, 1/2,
+// 3/4), the face pairs that intersect in the corrected frame are counted, but not those with a face that
+// intersects at the nearer end (the inputs' own intersections, in pieces, which stay). While some are left, a round is added: the corners of those faces at all sample
 // times, grown by 1 + r / 3 rings in round r. It stops when none is left, after kMaxRounds, or when
 // kPatience rounds in a row have not lowered the count, and keeps the rounds up to the lowest count (no
 // round at all when none lowers it). So at the sample times the correction never adds an intersection,
