@@ -9,8 +9,10 @@
 // Skips without the shared models.
 #include <gtest/gtest.h>
 
+
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "engine/check/analyze.hpp"
@@ -74,6 +76,16 @@ void check_pair(const std::string& pair, bool reverse) {
               target.c_str(), c.start.V.size(), h0, h1);
 }
 
+// The default morph of two shared models with their feature file (pairs/features); none without them.
+std::optional<MorphComputation> shared_morph(const char* source, const char* target, const char* features) {
+  const fs::path dir = MM_SHARED_MODELS;
+  const fs::path file = dir / "pairs" / features;
+  if (!fs::exists(file)) return std::nullopt;
+  MorphOptions opt;
+  opt.features = file.string();
+  return compute_morph((dir / source).string(), (dir / target).string(), opt, Exec{});
+}
+
 // The self-intersecting face pairs of the 7 middle frames of 9 (t = 1/8 .. 7/8) of the morph's path.
 int64_t middle_crossings(const MorphComputation& c, Interpolation mode, bool untangle) {
   const FramePath path(c.start.V, c.end, c.start.F, mode, pose_path(c, mode, Exec{}), Exec{}, untangle);
@@ -92,15 +104,10 @@ TEST(MorphShared, ArmadilloHomer) { check_pair("armadillo-homer", false); }
 // of the self-intersecting face pairs of linear's on the same morph mesh (5 against 151; 45 with the
 // sliver rule before, whose slivers turned over).
 TEST(MorphShared, ArmadilloHomerMiddleFramesIntersectAtMostATenthOfLinears) {
-  const fs::path dir = MM_SHARED_MODELS;
-  const fs::path file = dir / "pairs" / "armadillo-homer.json";
-  if (!fs::exists(file)) GTEST_SKIP() << "no shared models";
-  MorphOptions opt;
-  opt.features = file.string();
-  const MorphComputation c =
-      compute_morph((dir / "armadillo.obj").string(), (dir / "homer.obj").string(), opt, Exec{});
-  const int64_t rigid = middle_crossings(c, Interpolation::Rigid, false),
-                linear = middle_crossings(c, Interpolation::Linear, false);
+  const std::optional<MorphComputation> c = shared_morph("armadillo.obj", "homer.obj", "armadillo-homer.json");
+  if (!c) GTEST_SKIP() << "no shared models";
+  const int64_t rigid = middle_crossings(*c, Interpolation::Rigid, false),
+                linear = middle_crossings(*c, Interpolation::Linear, false);
   EXPECT_GT(linear, 0);
   EXPECT_LE(10 * rigid, linear) << rigid << " against linear's " << linear;
 }
@@ -108,14 +115,10 @@ TEST(MorphShared, ArmadilloHomerMiddleFramesIntersectAtMostATenthOfLinears) {
 // The untangled rigid frames of spot -> cow (engine/morph/untangle.hpp): its 7 middle frames of 9 have no
 // self-intersecting face pair, where the rigid path alone has some (204) and linear more (1,354).
 TEST(MorphShared, SpotCowUntangledMiddleFramesHaveNoIntersectingPairWhereRigidAloneHas) {
-  const fs::path dir = MM_SHARED_MODELS;
-  const fs::path file = dir / "pairs" / "spot-cow.json";
-  if (!fs::exists(file)) GTEST_SKIP() << "no shared models";
-  MorphOptions opt;
-  opt.features = file.string();
-  const MorphComputation c = compute_morph((dir / "spot.obj").string(), (dir / "cow.off").string(), opt, Exec{});
-  EXPECT_GT(middle_crossings(c, Interpolation::Rigid, false), 0);
-  EXPECT_EQ(middle_crossings(c, Interpolation::Rigid, true), 0);
+  const std::optional<MorphComputation> c = shared_morph("spot.obj", "cow.off", "spot-cow.json");
+  if (!c) GTEST_SKIP() << "no shared models";
+  EXPECT_GT(middle_crossings(*c, Interpolation::Rigid, false), 0);
+  EXPECT_EQ(middle_crossings(*c, Interpolation::Rigid, true), 0);
 }
 
 TEST(MorphShared, HomerArmadillo) { check_pair("armadillo-homer", true); }
