@@ -9,7 +9,6 @@
 // Skips without the shared models.
 #include <gtest/gtest.h>
 
-
 #include <filesystem>
 #include <fstream>
 #include <optional>
