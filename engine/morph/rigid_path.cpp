@@ -303,6 +303,24 @@ MM_CLONES void add_right_hand_sides(const RigidPath::Face* face, const Tri* F, s
   }
 }
 
+// x[k][i] += c[k (N + 1) + j] y[j][i] for i < size, over the nodes j = 0..N in order, `block` elements
+// at a time: each block of the nodes is read once for all K frames. Compiled for AVX2 and the baseline,
+// neither of which contracts the multiply and the add: the same bits.
+MM_CLONES void add_interpolants(const double* const* y, int32_t N, const double* c, double* const* x, int32_t K,
+                                size_t size, size_t block) {
+  for (size_t lo = 0; lo < size; lo += block) {
+    const size_t hi = std::min(size, lo + block);
+    for (int32_t j = 0; j <= N; ++j) {
+      const double* __restrict yj = y[j];
+      for (int32_t k = 0; k < K; ++k) {
+        const double cj = c[static_cast<size_t>(k) * (N + 1) + j];
+        double* __restrict xk = x[k];
+        for (size_t i = lo; i < hi; ++i) xk[i] += cj * yj[i];
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Eigen::SparseMatrix<double> RigidPath::poisson_matrix(const std::vector<Vec3>& P0, const std::vector<Vec3>& P1,
@@ -541,17 +559,9 @@ void RigidPath::interpolate(const std::vector<double>& t, const std::vector<std:
     x[k] = X[k]->data()->data();
     std::fill(x[k], x[k] + size, 0.0);
   }
-  for (size_t lo = 0; lo < size; lo += block) {
-    const size_t hi = std::min(size, lo + block);
-    for (int32_t j = 0; j <= N; ++j) {
-      const double* y = node_X_[j].data()->data();
-      for (int32_t k = 0; k < K; ++k) {
-        const double cj = c[static_cast<size_t>(k) * (N + 1) + j];
-        double* __restrict xk = x[k];
-        for (size_t i = lo; i < hi; ++i) xk[i] += cj * y[i];
-      }
-    }
-  }
+  std::vector<const double*> y(N + 1);
+  for (int32_t j = 0; j <= N; ++j) y[j] = node_X_[j].data()->data();
+  add_interpolants(y.data(), N, c.data(), x.data(), K, size, block);
 }
 
 void RigidPath::frames(const std::vector<double>& t, std::vector<std::vector<Vec3>>& out) const {
