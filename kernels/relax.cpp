@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cassert>
+#include <chrono>
 #include <thread>
 
 #include "kernels/predicates.hpp"
@@ -178,6 +179,22 @@ std::vector<double> ring_areas(const RelaxGraph& g, const RelaxParams& p, const 
   return w;
 }
 
+// Waits until done >= target: spins, then yields; calls stalled() once if that took longer than kStall,
+// which on this work means the thread finishing the awaited item lost its core (an item is ~10-200 us).
+constexpr std::chrono::microseconds kStall{1000};
+template <class Stalled>
+void wait_for(const std::atomic<int64_t>& done, int64_t target, Stalled&& stalled) {
+  if (done.load(std::memory_order_acquire) >= target) return;
+  for (int spins = 0; spins < 64; ++spins)
+    if (done.load(std::memory_order_acquire) >= target) return;
+  const auto start = std::chrono::steady_clock::now();
+  bool told = false;
+  while (done.load(std::memory_order_acquire) < target) {
+    std::this_thread::yield();
+    if (!told && std::chrono::steady_clock::now() - start > kStall) told = true, stalled();
+  }
+}
+
 // The parallel path's schedule: every sweep's classes cut into chunks of rows, and all the (sweep, class,
 // chunk) items in one sequence that the threads claim in order (`next`). An item starts once every item
 // of the classes before its class is done: `done` counts the finished items, and an item of a later class
@@ -185,7 +202,12 @@ std::vector<double> ring_areas(const RelaxGraph& g, const RelaxParams& p, const 
 // items 0 .. first - 1 have all finished. So the classes run in order and a class's chunks side by side,
 // with no TBB loop per class (a small level's classes of 20 rows, a thousand sweeps of them, are too short
 // for one). Threads spin only on items already claimed by running threads, and a thread that arrives late
-// or not at all leaves the others to claim everything: no wait can deadlock.
+// or not at all leaves the others to claim everything: no wait can deadlock. Another process may take a
+// core from a thread in the middle of an item (a busy machine): the others then wait at the next class
+// for a whole time slice, thousands of times on the small levels (armadillo's relaxation took 1.39 s
+// beside one busy loop, 0.54 s on one thread). So a thread that waited over kStall goes on alone: the
+// other lanes stop claiming, and it claims the rest of the items. Who moves which row does not change
+// the result.
 int64_t relax_in_pipeline(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p,
                           const std::vector<double>& area3, const Exec& exec) {
   struct Item {
@@ -203,14 +225,19 @@ int64_t relax_in_pipeline(std::vector<Vec3>& S, const RelaxGraph& g, const Relax
     }
     const int64_t per_sweep = static_cast<int64_t>(items.size()), count = per_sweep * p.sweeps;
     std::atomic<int64_t> next{0}, done{0}, moves{0};
+    std::atomic<int32_t> alone{-1};  // the lane that goes on alone after a stalled wait
     mm::parallel_for(tbb::blocked_range<int32_t>(0, lanes, 1), [&](const tbb::blocked_range<int32_t>& r) {
       for (int32_t lane = r.begin(); lane < r.end(); ++lane) {
         int64_t moved = 0;
-        for (int64_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < count;) {
+        for (int64_t i;;) {
+          const int32_t a = alone.load(std::memory_order_relaxed);
+          if ((a >= 0 && a != lane) || (i = next.fetch_add(1, std::memory_order_relaxed)) >= count) break;
           const Item& it = items[i % per_sweep];
           const int64_t first = i - i % per_sweep + it.first;
-          for (int spins = 0; done.load(std::memory_order_acquire) < first; ++spins)
-            if (spins > 64) std::this_thread::yield();
+          wait_for(done, first, [&] {
+            int32_t none = -1;
+            alone.compare_exchange_strong(none, lane);
+          });
           for (int32_t o = it.lo; o < it.hi; ++o) {
             const int32_t row = g.order[o];
             moved += move_vertex(S, g.verts[row], &g.nbr[g.offset[row]], g.offset[row + 1] - g.offset[row], p,

@@ -1,10 +1,11 @@
-// Sphere relaxation: serial reference and TBB path bitwise equal (a small level's many sweeps too),
-// proper colouring, validity kept, deterministic whole stage.
+// Sphere relaxation: serial reference and TBB path bitwise equal (a small level's many sweeps too, and
+// beside busy threads), proper colouring, validity kept, deterministic whole stage.
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
+#include <thread>
 
 #include "engine/gen/shapes.hpp"
 #include "engine/simplify/normalize.hpp"
@@ -37,6 +38,16 @@ SphereResult unrelaxed(const TriMesh& m) {
   opt.force_tetrahedron = true;
   return sphere_map(m, opt, Exec{});
 }
+
+// A small level (under 200 vertices) relaxed for 300 sweeps toward the Area target, and its serial result.
+struct SmallLevel {
+  const TriMesh m = normalized(make_irregular(make_icosphere(2), 4));
+  const SphereResult base = unrelaxed(m);
+  const RelaxGraph g = graph_of(m);
+  RelaxParams p{.sweeps = 300, .target = RelaxTarget::Area, .V3 = &m.V};
+  std::vector<Vec3> serial = base.S;
+  const int64_t moves = relax_sphere(serial, g, p, Exec{true, 0});
+};
 
 }  // namespace
 
@@ -75,22 +86,37 @@ TEST(Relax, SerialAndParallelBitwiseEqualAndValid) {
 // the parallel path's classes of about 25 rows are cut into chunks that the threads share, class after
 // class, and the result is the serial one bitwise on 1, 2 and 3 threads.
 TEST(Relax, SmallLevelWithManySweepsIsBitwiseTheSerialOneOnOneTwoAndThreeThreads) {
-  const TriMesh m = normalized(make_irregular(make_icosphere(2), 4));
-  const SphereResult base = unrelaxed(m);
-  const RelaxGraph g = graph_of(m);
-  ASSERT_LT(g.verts.size(), 200u);
-  RelaxParams p;
-  p.sweeps = 300;
-  p.target = RelaxTarget::Area;
-  p.V3 = &m.V;
-  std::vector<Vec3> serial = base.S;
-  const int64_t moves = relax_sphere(serial, g, p, Exec{true, 0});
-  EXPECT_GT(moves, 1000);
-  EXPECT_TRUE(validate_sphere_embedding(serial, m.F, Exec{}).ok());
+  const SmallLevel l;
+  ASSERT_LT(l.g.verts.size(), 200u);
+  EXPECT_GT(l.moves, 1000);
+  EXPECT_TRUE(validate_sphere_embedding(l.serial, l.m.F, Exec{}).ok());
   for (int threads : {1, 2, 3}) {
-    std::vector<Vec3> S = base.S;
-    EXPECT_EQ(relax_sphere(S, g, p, Exec{false, threads}), moves) << threads << " threads";
-    EXPECT_EQ(S, serial) << threads << " threads";
+    std::vector<Vec3> S = l.base.S;
+    EXPECT_EQ(relax_sphere(S, l.g, l.p, Exec{false, threads}), l.moves) << threads << " threads";
+    EXPECT_EQ(S, l.serial) << threads << " threads";
+  }
+}
+
+// Threads that lose their core to other work in the middle of an item (two busy loops beside three
+// lanes on this machine's cores): a lane that waits too long goes on alone, and the result is still the
+// serial one bitwise.
+TEST(Relax, LanesThatLoseTheirCoreToBusyNeighboursStillGiveTheSerialResult) {
+  const SmallLevel l;
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> busy;
+  for (int i = 0; i < 2; ++i)
+    busy.emplace_back([&] {
+      while (!stop.load(std::memory_order_relaxed)) {
+      }
+    });
+  std::vector<std::vector<Vec3>> runs(4, l.base.S);
+  std::vector<int64_t> counts;
+  for (std::vector<Vec3>& S : runs) counts.push_back(relax_sphere(S, l.g, l.p, Exec{false, 3}));
+  stop = true;
+  for (std::thread& t : busy) t.join();
+  for (size_t i = 0; i < runs.size(); ++i) {
+    EXPECT_EQ(counts[i], l.moves) << "run " << i;
+    EXPECT_EQ(runs[i], l.serial) << "run " << i;
   }
 }
 
