@@ -1,7 +1,8 @@
 // Paper 3.2 QEM simplification speed: mm::simplify vs meshopt_simplify (the yardstick) on the shared
 // Armadillo and horse, to 2000 and 500 vertices, from the same PCA-normalized input. meshopt gets the
-// matching face budget (2V - 4 faces) and an unbounded error. The counters of the mm runs: cpu_ms (best
-// run), meshopt_ms (best run, interleaved with them) and ratio = cpu_ms / meshopt_ms, all in thread CPU time.
+// matching face budget (2V - 4 faces) and an unbounded error. The counters of the mm runs (the serial path):
+// cpu_ms (best run), meshopt_ms (best run, interleaved with them) and ratio = cpu_ms / meshopt_ms, all in
+// thread CPU time.
 #include <benchmark/benchmark.h>
 
 #include <ctime>
@@ -80,7 +81,7 @@ void BM_Simplify(benchmark::State& state, const std::string& name) {
 #endif
   for (auto _ : state) {
     const double t0 = cpu_seconds();
-    const SimplifyResult s = simplify(*m, opt);
+    const SimplifyResult s = simplify(*m, opt, Exec{true, 0});  // one thread, as meshopt
     best = std::min(best, cpu_seconds() - t0);
     faces = static_cast<int32_t>(s.F.size());
 #ifdef MM_HAVE_MESHOPT

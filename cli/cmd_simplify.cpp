@@ -1,4 +1,5 @@
-// metamorph simplify FILE -o OUT [--vertices N | --error T] [--window W] [--length-weight w]: Paper 3.1 +
+// metamorph simplify FILE -o OUT [--vertices N | --error T] [--window W] [--length-weight w] [--threads N]
+// [--serial]: Paper 3.1 +
 // 3.2 on one mesh.
 // Reads and validates the input (closed, 2-manifold, genus 0), PCA-normalizes it, simplifies it by QEM
 // edge collapses (to N vertices, or until the T_err rule fires; both given: whichever comes first; neither:
@@ -22,6 +23,7 @@ struct SimplifyArgs {
   double error = -1;
   int32_t window = 100;
   double length_weight = 0.0;
+  Exec exec;
 };
 
 void run(const SimplifyArgs& a) {
@@ -37,7 +39,7 @@ void run(const SimplifyArgs& a) {
   opt.length_weight = a.length_weight;
   opt.use_error_rule = a.error >= 0 || a.vertices == 0;
   if (a.error >= 0) opt.max_error = a.error;
-  const SimplifyResult s = simplify(m, opt);
+  const SimplifyResult s = simplify(m, opt, a.exec);
   std::vector<int32_t> to_input;
   TriMesh out = compact(s, to_input);
   for (Vec3& p : out.V) p = pose.invert(p);
@@ -67,6 +69,7 @@ const Register reg(20, [](CLI::App& app, int* status) {
                   "edge length term added to the QEM cost (x mean face area; 0: plain Garland-Heckbert)")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
+  add_exec_options(*sub, args->exec);
   sub->callback([args, status] {
     run(*args);
     *status = 0;

@@ -1,6 +1,6 @@
 // Paper 3.2 QEM simplification: topology kept at every target, the collapse record replays back to the
 // exact input face set, the ring convention of CollapseRecord, the T_err stopping rule, determinism,
-// simplify_further down to a tetrahedron, and compact.
+// the serial path against the parallel one, simplify_further down to a tetrahedron, and compact.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -127,6 +127,24 @@ TEST(Simplify, Deterministic) {
   EXPECT_EQ(a.V, b.V);
   EXPECT_EQ(a.record.removed, b.record.removed);
   EXPECT_EQ(a.record.ring, b.record.ring);
+}
+
+// The parallel path computes the edges' costs side by side; the collapses, their order and every bit of
+// the result must be the serial path's, through the batch passes, the queue and the error rule.
+TEST(Simplify, SerialAndParallelGiveTheSameResultBitwise) {
+  const TriMesh m = normalized_blob(5);
+  SimplifyOptions rule;  // T_err 0.0025, window 100
+  for (const SimplifyOptions& o : {to_count(6000), to_count(300), rule}) {
+    const SimplifyResult a = simplify(m, o, Exec{true, 0}), b = simplify(m, o, Exec{false, 2});
+    EXPECT_EQ(a.stop, b.stop);
+    EXPECT_EQ(a.vertices, b.vertices);
+    EXPECT_EQ(a.F, b.F);
+    EXPECT_EQ(a.V, b.V);
+    EXPECT_EQ(a.record.removed, b.record.removed);
+    EXPECT_EQ(a.record.kept_after, b.record.kept_after);
+    EXPECT_EQ(a.record.ring, b.record.ring);
+    EXPECT_EQ(a.last_mse, b.last_mse);
+  }
 }
 
 TEST(Simplify, FurtherReachesTetrahedron) {

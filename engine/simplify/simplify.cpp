@@ -15,6 +15,9 @@
 // popped live entry that fails the checks is parked; the parked entries are re-queued when the heap runs
 // dry, and the run ends when a whole re-queue round yields no collapse. Internally vertices are numbered
 // along a Morton curve (the loop is bound by memory latency); record and result use the input numbering.
+// On the parallel path the edges' costs are computed side by side (the first ones, and the re-costed ones
+// before each batch pass and before the queue): each edge's alone, so the result is the serial one bit
+// for bit. The collapses stay in one sequence.
 //
 // A collapse of edge (r -> k) into position p is accepted only if
 //   - link condition: the common neighbours of r and k are exactly the two opposite vertices;
@@ -52,6 +55,7 @@
 #include <string>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 #include "engine/core/spatial_order.hpp"
 #include "engine/simplify/quadric.hpp"
 
@@ -162,8 +166,8 @@ std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
 // corner); the record and the result are written in the input's numbering.
 class Collapser {
  public:
-  Collapser(SimplifyResult& s, const std::vector<Tri>& F, double length_weight)
-      : s_(s), rec0_(s.record.size()) {
+  Collapser(SimplifyResult& s, const std::vector<Tri>& F, double length_weight, const Exec& exec)
+      : s_(s), rec0_(s.record.size()), exec_(exec) {
     const int32_t n_in = static_cast<int32_t>(s.V.size());
     {
       std::vector<uint8_t> used(n_in, 0);
@@ -209,8 +213,10 @@ class Collapser {
     rec.ring_offset.reserve(rec.ring_offset.size() + nv);
     rec.ring.reserve(rec.ring.size() + 7 * static_cast<size_t>(nv));
     rem_.reserve(nv), kept_.reserve(nv);
-    for (int32_t h = 0; h < static_cast<int32_t>(twin_.size()); ++h)
-      if (h < twin_[h]) slot_[h].cost = cost_of(h);
+    mm::for_range(exec_, int32_t(0), static_cast<int32_t>(twin_.size()), 4096, [&](int32_t lo, int32_t hi) {
+      for (int32_t h = lo; h < hi; ++h)
+        if (h < twin_[h]) slot_[h].cost = cost_of(h);
+    });
   }
 
   // Runs collapses until a stop rule fires; returns why.
@@ -362,18 +368,19 @@ class Collapser {
 
   // Costs of the edges touched since the last snapshot.
   void clean() {
-    for (int32_t h = 0; h < static_cast<int32_t>(slot_.size()); ++h)
-      if (slot_[h].cost == kDirty) slot_[h].cost = cost_of(h);
+    mm::for_range(exec_, int32_t(0), static_cast<int32_t>(slot_.size()), 4096, [&](int32_t lo, int32_t hi) {
+      for (int32_t h = lo; h < hi; ++h)
+        if (slot_[h].cost == kDirty) slot_[h].cost = cost_of(h);
+    });
   }
 
   // snap_: the keys of the live edges (their canonical halfedge's cost), ascending. LSD radix sort of
   // the 32 cost bits in 4 passes over keys listed in halfedge order (ties stay in halfedge order).
   void snapshot() {
+    clean();
     snap_.clear();
-    for (int32_t h = 0; h < static_cast<int32_t>(slot_.size()); ++h) {
-      if (slot_[h].cost == kDirty) slot_[h].cost = cost_of(h);
+    for (int32_t h = 0; h < static_cast<int32_t>(slot_.size()); ++h)
       if (slot_[h].cost != kNoEntry) snap_.push_back(key(slot_[h].cost, h));
-    }
     snap_tmp_.resize(snap_.size());
     for (int shift = 32; shift < 64; shift += 8) {
       std::array<uint32_t, 257> count{};
@@ -538,6 +545,7 @@ class Collapser {
 
   SimplifyResult& s_;
   const size_t rec0_;            // record size when this run started
+  const Exec exec_;              // edges' costs computed side by side (each edge's alone: the same bits)
   std::vector<int32_t> order_;   // internal vertex -> input vertex
   std::vector<Vec3> P_;          // positions, internal numbering
   std::vector<Tri> F_;
@@ -558,8 +566,8 @@ class Collapser {
   bool batching_ = false;                  // in a batch pass: re-costed edges are not queued
 };
 
-void run(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& opt, bool fallback) {
-  Collapser c(s, F, opt.length_weight);
+void run(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& opt, bool fallback, const Exec& exec) {
+  Collapser c(s, F, opt.length_weight, exec);
   s.stop = c.run(opt, fallback);
   if (s.stop != StopReason::ErrorThreshold) c.finish();
   s.vertices = 0;
@@ -568,17 +576,17 @@ void run(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& op
 
 }  // namespace
 
-SimplifyResult simplify(const TriMesh& mesh, const SimplifyOptions& opt) {
+SimplifyResult simplify(const TriMesh& mesh, const SimplifyOptions& opt, const Exec& exec) {
   if (mesh.F.size() < 4) throw Error("simplify: mesh has fewer than 4 faces");
   SimplifyResult s;
   s.V = mesh.V;
-  run(s, mesh.F, opt, false);
+  with_threads(exec, [&] { run(s, mesh.F, opt, false, exec); });
   return s;
 }
 
-void simplify_further(SimplifyResult& s, const SimplifyOptions& opt) {
+void simplify_further(SimplifyResult& s, const SimplifyOptions& opt, const Exec& exec) {
   const std::vector<Tri> F = s.F;
-  run(s, F, opt, true);
+  with_threads(exec, [&] { run(s, F, opt, true, exec); });
 }
 
 const char* to_string(StopReason r) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/exec.hpp"
 #include "engine/core/mesh.hpp"
 
 namespace mm {
@@ -52,12 +53,14 @@ struct SimplifyResult {
   double last_mse = 0.0; // MSE figure at the stop (error-rule units)
 };
 
-// Simplifies a closed, 2-manifold, genus-0 mesh (validated input). Deterministic.
-SimplifyResult simplify(const TriMesh& mesh, const SimplifyOptions& opt);
+// Simplifies a closed, 2-manifold, genus-0 mesh (validated input). Deterministic: the parallel path
+// (the batch passes' candidates judged side by side, simplify.cpp) gives the serial path's result bit for
+// bit, whatever the thread count.
+SimplifyResult simplify(const TriMesh& mesh, const SimplifyOptions& opt, const Exec& exec = {});
 
 // Continues simplifying an already simplified result in place (used by the sphere stage's guaranteed
 // path, down to a tetrahedron), appending to its record.
-void simplify_further(SimplifyResult& s, const SimplifyOptions& opt);
+void simplify_further(SimplifyResult& s, const SimplifyOptions& opt, const Exec& exec = {});
 
 // Compacts the coarse mesh: returns it with vertices renumbered 0..n-1 and fills coarse_to_input.
 TriMesh compact(const SimplifyResult& s, std::vector<int32_t>& coarse_to_input);

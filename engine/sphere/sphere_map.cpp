@@ -30,7 +30,7 @@ bool flatten_coarse(SimplifyResult& s, const SphereOptions& opt, const Exec& exe
       further.target_vertices = std::max(16, s.vertices / 4);
       if (further.target_vertices >= s.vertices) break;
       Timer t;
-      simplify_further(s, further);
+      simplify_further(s, further, exec);
       rep.t_simplify += t.seconds();
     }
     const TriMesh coarse = compact(s, to_input);
@@ -51,13 +51,14 @@ bool flatten_coarse(SimplifyResult& s, const SphereOptions& opt, const Exec& exe
 
 // The guaranteed coarse embedding: s simplified on to a tetrahedron (topology-only collapses allowed),
 // embedded as a regular one.
-void to_tetrahedron(SimplifyResult& s, const SphereOptions& opt, std::vector<Vec3>& S, SphereReport& rep) {
+void to_tetrahedron(SimplifyResult& s, const SphereOptions& opt, const Exec& exec, std::vector<Vec3>& S,
+                    SphereReport& rep) {
   SimplifyOptions tet = opt.simplify;
   tet.use_error_rule = false;
   tet.target_vertices = 4;
   tet.min_vertices = 4;
   const Timer t;
-  simplify_further(s, tet);
+  simplify_further(s, tet, exec);
   rep.t_simplify += t.seconds();
   if (s.vertices != 4)
     throw Error("sphere map: simplification stopped at " + std::to_string(s.vertices) +
@@ -84,12 +85,12 @@ SphereResult map_in_arena(const TriMesh& mesh, const SphereOptions& opt, const E
 
   // 3.2: simplification with the paper's rule, capped for the flattening.
   Timer t;
-  SimplifyResult s = simplify(mesh, opt.simplify);
+  SimplifyResult s = simplify(mesh, opt.simplify, exec);
   if (s.vertices > opt.max_coarse) {
     SimplifyOptions cap = opt.simplify;
     cap.use_error_rule = false;
     cap.target_vertices = opt.max_coarse;
-    simplify_further(s, cap);
+    simplify_further(s, cap, exec);
   }
   rep.t_simplify = t.seconds();
 
@@ -102,7 +103,7 @@ SphereResult map_in_arena(const TriMesh& mesh, const SphereOptions& opt, const E
       rep.path = "paper";
     } else {
       rep.path = "tetrahedron fallback";
-      to_tetrahedron(s, opt, S, rep);
+      to_tetrahedron(s, opt, exec, S, rep);
     }
     rep.coarse_vertices = s.vertices;
     check_coarse(s, S, exec, rep);
