@@ -1,15 +1,19 @@
 // Sphere stage (paper 3.3) on the shared armadillo and horse: whole-stage time with the distortion and
 // sub-stage times as counters, serial reference vs parallel path (batched vertex splits, colour-class
 // relaxation); the tetrahedron path (no flattening, whose serial and parallel move orders differ) and
-// the relaxation sweeps alone, each checked against its serial twin bitwise. Skips without the shared
-// models.
+// the relaxation sweeps alone, each checked against its serial twin bitwise; and a small level's many
+// sweeps (generated), serial, parallel, and parallel beside a busy thread. Skips the shared models'
+// rows without them.
 #include <benchmark/benchmark.h>
 
+#include <atomic>
 #include <filesystem>
 #include <map>
 #include <string>
+#include <thread>
 
 #include "engine/check/prepare_input.hpp"
+#include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/sphere/sphere_map.hpp"
@@ -87,12 +91,9 @@ void BM_RelaxSweeps(benchmark::State& state, const std::string& name, bool seria
   if (!m) return;
   static std::map<std::string, std::vector<Vec3>> start, reference;
   if (!start.count(name)) start[name] = sphere_map(*m, SphereOptions{}, Exec{}).S;
-  const SplitMesh dm = make_split_mesh(m->F, m->num_vertices(), m->F.size());
   RelaxGraph g;
-  for (int32_t v = 0; v < m->num_vertices(); ++v) g.verts.push_back(v);
-  split_mesh_rings(dm, g.verts, g.offset, g.nbr);
   std::vector<int32_t> row_of(m->num_vertices());
-  color_relax_graph(g, row_of);
+  relax_graph(make_split_mesh(m->F, m->num_vertices(), m->F.size()), g, row_of);
   RelaxParams p;
   p.target = RelaxTarget::Area;
   p.V3 = &m->V;
@@ -110,8 +111,50 @@ void BM_RelaxSweeps(benchmark::State& state, const std::string& name, bool seria
   state.counters["moves"] = double(moves);
 }
 
+// A small level relaxed for many sweeps, as the replay's first levels are: a generated 642-vertex sphere,
+// 300 area-target sweeps (thousands of colour classes in sequence). arg: 0 serial, 1 parallel, 2
+// parallel beside one busy thread (another process's work on one of the cores; kernels/relax.cpp: a lane
+// that waits too long goes on alone). Each parallel result is checked against the serial one bitwise.
+void BM_RelaxSmallLevel(benchmark::State& state) {
+  static const TriMesh m = [] {
+    TriMesh t = make_irregular(make_icosphere(3), 4);
+    apply_pose(pca_pose(t.V, t.F), t.V);
+    return t;
+  }();
+  static const std::vector<Vec3> start = [] {
+    SphereOptions opt;
+    opt.relax = false;
+    opt.force_tetrahedron = true;
+    return sphere_map(m, opt, Exec{}).S;
+  }();
+  static std::vector<Vec3> reference;
+  RelaxGraph g;
+  std::vector<int32_t> row_of(m.num_vertices());
+  relax_graph(make_split_mesh(m.F, m.num_vertices(), m.F.size()), g, row_of);
+  const RelaxParams p{.sweeps = 300, .target = RelaxTarget::Area, .V3 = &m.V};
+  const bool serial = state.range(0) == 0;
+  std::atomic<bool> stop{false};
+  std::thread busy;
+  if (state.range(0) == 2)
+    busy = std::thread([&] {
+      while (!stop.load(std::memory_order_relaxed)) {
+      }
+    });
+  std::vector<Vec3> S;
+  for (auto _ : state) {
+    S = start;
+    relax_sphere(S, g, p, Exec{serial, 0});
+  }
+  stop = true;
+  if (busy.joinable()) busy.join();
+  if (serial) reference = S;
+  else if (!reference.empty() && reference != S) state.SkipWithError("serial/parallel mismatch");
+  state.counters["classes"] = double(g.class_offset.size() - 1);
+}
+
 }  // namespace
 
+BENCHMARK(BM_RelaxSmallLevel)->Arg(0)->Arg(1)->Arg(2)->ArgName("path")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_SphereMap, armadillo_parallel, std::string("armadillo.obj"), false, false)
     ->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_SphereMap, armadillo_serial, std::string("armadillo.obj"), true, false)

@@ -37,6 +37,14 @@ void color_relax_graph(RelaxGraph& g, std::vector<int32_t>& row_of) {
   for (int32_t i = 0; i < n; ++i) g.order[fill[color[i]]++] = i;
 }
 
+void relax_graph(const SplitMesh& m, RelaxGraph& g, std::vector<int32_t>& row_of) {
+  g.verts.clear();
+  for (int32_t v = 0; v < static_cast<int32_t>(m.out.size()); ++v)
+    if (m.out[v] >= 0) g.verts.push_back(v);
+  split_mesh_rings(m, g.verts, g.offset, g.nbr);
+  color_relax_graph(g, row_of);
+}
+
 namespace {
 
 constexpr double kSliver = 1e-4;     // squared sine of about 0.6 degrees

@@ -12,6 +12,7 @@
 #include "engine/core/exec.hpp"
 #include "engine/core/mesh.hpp"
 #include "engine/core/parallel.hpp"
+#include "kernels/split_mesh.hpp"
 
 namespace mm {
 
@@ -51,6 +52,10 @@ void for_each_color_class(const RelaxGraph& g, const Exec& exec, Body&& body) {
 // Colours the rows greedily in row order (smallest colour unused by already coloured neighbours).
 // `row_of` is scratch of size >= max vertex id + 1.
 void color_relax_graph(RelaxGraph& g, std::vector<int32_t>& row_of);
+
+// The graph of the vertices in m (those with an outgoing halfedge), in vertex order, coloured. `row_of`
+// is scratch of size >= the vertex slots.
+void relax_graph(const SplitMesh& m, RelaxGraph& g, std::vector<int32_t>& row_of);
 
 enum class RelaxTarget {
   Uniform,  // centroid of the ring

@@ -23,12 +23,9 @@ TriMesh normalized(TriMesh m) {
 }
 
 RelaxGraph graph_of(const TriMesh& m) {
-  const SplitMesh dm = make_split_mesh(m.F, m.num_vertices(), m.F.size());
   RelaxGraph g;
-  for (int32_t v = 0; v < m.num_vertices(); ++v) g.verts.push_back(v);
-  split_mesh_rings(dm, g.verts, g.offset, g.nbr);
   std::vector<int32_t> row_of(m.num_vertices());
-  color_relax_graph(g, row_of);
+  relax_graph(make_split_mesh(m.F, m.num_vertices(), m.F.size()), g, row_of);
   return g;
 }
 

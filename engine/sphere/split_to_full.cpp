@@ -25,15 +25,6 @@ std::string fmt(double x) {
   return b;
 }
 
-// Relaxation graph over the vertices currently in the mesh.
-void build_graph(const SplitMesh& m, RelaxGraph& g, std::vector<int32_t>& row_of) {
-  g.verts.clear();
-  for (int32_t v = 0; v < static_cast<int32_t>(m.out.size()); ++v)
-    if (m.out[v] >= 0) g.verts.push_back(v);
-  split_mesh_rings(m, g.verts, g.offset, g.nbr);
-  color_relax_graph(g, row_of);
-}
-
 // Serial relaxation of the vertices within `rings` edges of `seeds` (moves keep the embedding valid).
 void relax_around(std::vector<Vec3>& S, const SplitMesh& m, std::vector<int32_t>& verts, int rings, int rounds,
                   std::vector<int32_t>& offset, std::vector<int32_t>& nbr) {
@@ -108,7 +99,7 @@ class Replay {
     require_valid_sphere(rep_.split_validity, "the vertex splits");
     t.reset();
     if (opt_.relax) {
-      build_graph(m_, g_, row_of_);
+      relax_graph(m_, g_, row_of_);
       rp_.sweeps = opt_.relax_iterations;
       rep_.relax_moves += relax_sphere(S_, g_, rp_, exec_);
     }
@@ -304,7 +295,7 @@ class Replay {
 
   void level_relax(int64_t alive) {
     Timer tr;
-    build_graph(m_, g_, row_of_);
+    relax_graph(m_, g_, row_of_);
     rp_.sweeps = static_cast<int32_t>(std::clamp<int64_t>(opt_.relax_budget / alive, opt_.relax_sweeps, 1000));
     rep_.relax_moves += relax_sphere(S_, g_, rp_, exec_);
     relaxed_at_ = alive;
