@@ -212,8 +212,8 @@ void wait_for(const std::atomic<int64_t>& done, int64_t target, Stalled&& stalle
 // for one). Threads spin only on items already claimed by running threads, and a thread that arrives late
 // or not at all leaves the others to claim everything: no wait can deadlock. Another process may take a
 // core from a thread in the middle of an item (a busy machine): the others then wait at the next class
-// for a whole time slice, thousands of times on the small levels (armadillo's relaxation took 1.39 s
-// beside one busy loop, 0.54 s on one thread). So a thread that waited over kStall goes on alone: the
+// for a whole time slice, thousands of times on the small levels (armadillo's relaxation took 1.39-2.81
+// s beside one busy loop, 0.54 s on one thread). So a thread that waited over kStall goes on alone: the
 // other lanes stop claiming, and it claims the rest of the items. Who moves which row does not change
 // the result.
 int64_t relax_in_pipeline(std::vector<Vec3>& S, const RelaxGraph& g, const RelaxParams& p,

@@ -54,8 +54,8 @@ struct SimplifyResult {
 };
 
 // Simplifies a closed, 2-manifold, genus-0 mesh (validated input). Deterministic: the parallel path
-// (the batch passes' candidates judged side by side, simplify.cpp) gives the serial path's result bit for
-// bit, whatever the thread count.
+// (the edges' costs computed side by side, simplify.cpp) gives the serial path's result bit for bit,
+// whatever the thread count.
 SimplifyResult simplify(const TriMesh& mesh, const SimplifyOptions& opt, const Exec& exec = {});
 
 // Continues simplifying an already simplified result in place (used by the sphere stage's guaranteed
