@@ -37,11 +37,11 @@ void color_relax_graph(RelaxGraph& g, std::vector<int32_t>& row_of) {
   for (int32_t i = 0; i < n; ++i) g.order[fill[color[i]]++] = i;
 }
 
-void relax_graph(const SplitMesh& m, RelaxGraph& g, std::vector<int32_t>& row_of) {
+void relax_graph(const SplitMesh& m, RelaxGraph& g, std::vector<int32_t>& row_of, const Exec& exec) {
   g.verts.clear();
   for (int32_t v = 0; v < static_cast<int32_t>(m.out.size()); ++v)
     if (m.out[v] >= 0) g.verts.push_back(v);
-  split_mesh_rings(m, g.verts, g.offset, g.nbr);
+  split_mesh_rings(m, g.verts, g.offset, g.nbr, exec);
   color_relax_graph(g, row_of);
 }
 

@@ -54,8 +54,8 @@ void for_each_color_class(const RelaxGraph& g, const Exec& exec, Body&& body) {
 void color_relax_graph(RelaxGraph& g, std::vector<int32_t>& row_of);
 
 // The graph of the vertices in m (those with an outgoing halfedge), in vertex order, coloured. `row_of`
-// is scratch of size >= the vertex slots.
-void relax_graph(const SplitMesh& m, RelaxGraph& g, std::vector<int32_t>& row_of);
+// is scratch of size >= the vertex slots. The rings are gathered under exec (the same graph either way).
+void relax_graph(const SplitMesh& m, RelaxGraph& g, std::vector<int32_t>& row_of, const Exec& exec = {});
 
 enum class RelaxTarget {
   Uniform,  // centroid of the ring

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/core/exec.hpp"
 #include "engine/simplify/simplify.hpp"
 #include "kernels/split_mesh.hpp"
 
@@ -28,6 +29,7 @@ struct SplitBatchMarks {
 // A batch: replay steps in order, with their footprints (CSR: foot[offset[x] .. offset[x+1])).
 struct SplitBatch {
   std::vector<int32_t> steps, offset, foot;
+  std::vector<int32_t> scan_steps, scan_offset, scan_foot;  // the parallel path's scratch
 };
 
 // The record index of replay step q (0 = the newest collapse).
@@ -39,7 +41,10 @@ inline size_t replay_record_index(const CollapseRecord& rec, size_t q) { return 
 // taken. The scan stops after `budget` steps are taken, or once the steps passed over outnumber
 // taken / 2 + 64: each batch scans them again (on a 500k-vertex model, a limit of 2 x taken + 256
 // scanned 2.0M steps for 0.69M taken). `first` must be the first step not done, which is always taken.
+// The parallel path gathers the footprints of the next steps side by side (the mesh does not change
+// during a scan) and then claims them in order: the same batch.
 void next_split_batch(const SplitMesh& m, const CollapseRecord& rec, const std::vector<uint8_t>& done,
-                      size_t first, size_t end, size_t budget, SplitBatchMarks& marks, SplitBatch& batch);
+                      size_t first, size_t end, size_t budget, SplitBatchMarks& marks, SplitBatch& batch,
+                      const Exec& exec = {});
 
 }  // namespace mm

@@ -6,6 +6,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/halfedges.hpp"
+#include "engine/core/parallel.hpp"
 
 namespace mm {
 
@@ -84,6 +85,37 @@ void split_mesh_rings(const SplitMesh& m, const std::vector<int32_t>& verts, std
     } while (h != h0);
     offset[i + 1] = static_cast<int32_t>(nbr.size());
   }
+}
+
+void split_mesh_rings(const SplitMesh& m, const std::vector<int32_t>& verts, std::vector<int32_t>& offset,
+                      std::vector<int32_t>& nbr, const Exec& exec) {
+  if (exec.serial) return split_mesh_rings(m, verts, offset, nbr);
+  const size_t n = verts.size();
+  offset.resize(n + 1);
+  offset[0] = 0;
+  mm::for_range(exec, size_t{0}, n, 4096, [&](size_t lo, size_t hi) {
+    for (size_t i = lo; i < hi; ++i) {
+      const int32_t h0 = m.out[verts[i]];
+      int32_t h = h0, d = 0;
+      do {
+        ++d;
+        h = m.ccw(h);
+      } while (h != h0);
+      offset[i + 1] = d;
+    }
+  });
+  for (size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
+  nbr.resize(static_cast<size_t>(offset[n]));
+  mm::for_range(exec, size_t{0}, n, 4096, [&](size_t lo, size_t hi) {
+    for (size_t i = lo; i < hi; ++i) {
+      const int32_t h0 = m.out[verts[i]];
+      int32_t h = h0, e = offset[i];
+      do {
+        nbr[e++] = m.to(h);
+        h = m.ccw(h);
+      } while (h != h0);
+    }
+  });
 }
 
 }  // namespace mm

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/core/exec.hpp"
 #include "engine/core/mesh.hpp"
 
 namespace mm {
@@ -42,5 +43,10 @@ void split_vertex(SplitMesh& m, int32_t r, int32_t k, const int32_t* y, int32_t 
 // CCW one-rings of the vertices in `verts` (CSR, rows in the order of `verts`).
 void split_mesh_rings(const SplitMesh& m, const std::vector<int32_t>& verts, std::vector<int32_t>& offset,
                       std::vector<int32_t>& nbr);
+
+// The same under exec: on the parallel path the degrees side by side, then the rows side by side into
+// their places (the same arrays).
+void split_mesh_rings(const SplitMesh& m, const std::vector<int32_t>& verts, std::vector<int32_t>& offset,
+                      std::vector<int32_t>& nbr, const Exec& exec);
 
 }  // namespace mm

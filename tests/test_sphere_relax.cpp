@@ -60,6 +60,25 @@ TEST(Relax, ColouringIsProper) {
   }
 }
 
+// The rings are gathered side by side on the parallel path (chunks of 4096 rows: icosphere 6 has 40962
+// vertices): the same rows, rings and classes as the serial gathering, on one, two and all threads.
+TEST(Relax, GraphGatheredSideBySideIsTheSerialGraph) {
+  const TriMesh m = make_irregular(make_icosphere(6), 2);
+  const SplitMesh sm = make_split_mesh(m.F, m.num_vertices(), m.F.size());
+  std::vector<int32_t> row_of(m.num_vertices());
+  RelaxGraph a;
+  relax_graph(sm, a, row_of, Exec{true, 0});
+  for (int threads : {1, 2, 0}) {
+    RelaxGraph b;
+    relax_graph(sm, b, row_of, Exec{false, threads});
+    EXPECT_EQ(a.verts, b.verts) << threads;
+    EXPECT_EQ(a.offset, b.offset) << threads;
+    EXPECT_EQ(a.nbr, b.nbr) << threads;
+    EXPECT_EQ(a.order, b.order) << threads;
+    EXPECT_EQ(a.class_offset, b.class_offset) << threads;
+  }
+}
+
 TEST(Relax, SerialAndParallelBitwiseEqualAndValid) {
   const TriMesh m = normalized(make_u_capsule(12));
   const SphereResult base = unrelaxed(m);

@@ -65,8 +65,8 @@ std::vector<int32_t> sorted_foot(const SplitBatch& b, size_t x) {
 // Each batch applied in reverse order, batch after batch, writes every face to the slot of its step:
 // the faces and twins equal the one-by-one replay's, array for array. Every batch starts with the first
 // step not done and keeps replay order, and its steps' footprints (k, r, k's ring now and the record
-// ring) are pairwise disjoint.
-TEST(SplitBatches, BatchesInAnyOrderGiveTheOneByOneFacesSlotForSlot) {
+// ring) are pairwise disjoint. The parallel scan gives the serial scan's batch, footprints included.
+TEST(SplitBatches, SerialAndParallelScansGiveOneBatchWhichInAnyOrderGivesTheOneByOneFaces) {
   const TriMesh m = make_irregular(make_icosphere(4), 3);
   SimplifyOptions o;
   o.use_error_rule = false;
@@ -79,13 +79,18 @@ TEST(SplitBatches, BatchesInAnyOrderGiveTheOneByOneFacesSlotForSlot) {
   dm.F.resize(m.F.size());
   dm.twin.resize(3 * m.F.size());
   std::vector<uint8_t> done(rec.size(), 0);
-  SplitBatchMarks marks;
+  SplitBatchMarks marks, serial_marks;
   marks.stamp.assign(m.num_vertices(), 0);
-  SplitBatch batch;
+  serial_marks.stamp.assign(m.num_vertices(), 0);
+  SplitBatch batch, serial;
   std::vector<int32_t> owner(m.num_vertices(), -1);
   size_t first = 0, batches = 0, largest = 0;
   while (first < rec.size()) {
-    next_split_batch(dm, rec, done, first, rec.size(), 256, marks, batch);
+    next_split_batch(dm, rec, done, first, rec.size(), 256, marks, batch, Exec{false, 2});
+    next_split_batch(dm, rec, done, first, rec.size(), 256, serial_marks, serial, Exec{true, 0});
+    ASSERT_EQ(batch.steps, serial.steps) << "batch " << batches << ": the footprints gathered side by side";
+    ASSERT_EQ(batch.offset, serial.offset);
+    ASSERT_EQ(batch.foot, serial.foot);
     const std::vector<int32_t>& steps = batch.steps;
     ASSERT_FALSE(steps.empty());
     EXPECT_EQ(static_cast<size_t>(steps[0]), first);

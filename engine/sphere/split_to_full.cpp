@@ -99,7 +99,7 @@ class Replay {
     require_valid_sphere(rep_.split_validity, "the vertex splits");
     t.reset();
     if (opt_.relax) {
-      relax_graph(m_, g_, row_of_);
+      relax_graph(m_, g_, row_of_, exec_);
       rp_.sweeps = opt_.relax_iterations;
       rep_.relax_moves += relax_sphere(S_, g_, rp_, exec_);
     }
@@ -158,7 +158,7 @@ class Replay {
     while (first < n) {
       if (wait < n && done[wait]) wait = n;  // it was placed on the grid at last (a repair moved its star)
       const size_t budget = std::max(kMinBatch, static_cast<size_t>(kBatchShare * double(s_.vertices + count)));
-      next_split_batch(m_, rec_, done, first, std::min(level_end, std::max(wait, first + 1)), budget, marks, batch);
+      next_split_batch(m_, rec_, done, first, std::min(level_end, std::max(wait, first + 1)), budget, marks, batch, exec_);
       const std::vector<int32_t>& steps = batch.steps;
       pos.resize(steps.size());
       how.resize(steps.size());
@@ -295,7 +295,7 @@ class Replay {
 
   void level_relax(int64_t alive) {
     Timer tr;
-    relax_graph(m_, g_, row_of_);
+    relax_graph(m_, g_, row_of_, exec_);
     rp_.sweeps = static_cast<int32_t>(std::clamp<int64_t>(opt_.relax_budget / alive, opt_.relax_sweeps, 1000));
     rep_.relax_moves += relax_sphere(S_, g_, rp_, exec_);
     relaxed_at_ = alive;
