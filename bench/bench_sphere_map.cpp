@@ -64,25 +64,29 @@ void BM_SphereMap(benchmark::State& state, const std::string& name, bool serial,
 }
 
 // The tetrahedron path, which replays every split from 4 vertices; the parallel run is checked against
-// the serial one bitwise.
-void BM_SphereTetrahedron(benchmark::State& state, const std::string& name, bool serial) {
+// the serial one bitwise. Unrelaxed (--no-relax), many more splits go off the grid and wait for the
+// one-by-one path: the batches must not keep meeting them (they once cost 1M vertices 3x the serial time).
+void BM_SphereTetrahedron(benchmark::State& state, const std::string& name, bool serial, bool relax) {
   const TriMesh* m = load(name, state);
   if (!m) return;
   SphereOptions opt;
   opt.force_tetrahedron = true;
-  static std::map<std::string, std::vector<Vec3>> reference;
+  opt.relax = relax;
+  static std::map<std::pair<std::string, bool>, std::vector<Vec3>> reference;
+  const std::pair<std::string, bool> key{name, relax};
   SphereReport rep;
   for (auto _ : state) {
     SphereResult r = sphere_map(*m, opt, Exec{serial, 0});
     rep = r.report;
     state.PauseTiming();
-    if (serial) reference[name] = r.S;
-    else if (reference.count(name) && reference[name] != r.S) state.SkipWithError("serial/parallel mismatch");
+    if (serial) reference[key] = r.S;
+    else if (reference.count(key) && reference[key] != r.S) state.SkipWithError("serial/parallel mismatch");
     state.ResumeTiming();
   }
   state.counters["t_splits"] = rep.t_splits;
   state.counters["t_relax"] = rep.t_relax;
   state.counters["splits_per_s"] = double(rep.splits) / rep.t_splits;
+  state.counters["off_grid"] = double(rep.kernel_splits + rep.bisector_splits + rep.repaired_splits);
 }
 
 // Three area-target sweeps over the whole model (from its sphere map): the relaxation kernel alone.
@@ -163,9 +167,13 @@ BENCHMARK_CAPTURE(BM_SphereMap, horse_parallel, std::string("horse.ply"), false,
     ->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_SphereMap, horse_serial, std::string("horse.ply"), true, false)
     ->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(BM_SphereTetrahedron, horse_serial, std::string("horse.ply"), true)
+BENCHMARK_CAPTURE(BM_SphereTetrahedron, horse_serial, std::string("horse.ply"), true, true)
     ->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(BM_SphereTetrahedron, horse_parallel, std::string("horse.ply"), false)
+BENCHMARK_CAPTURE(BM_SphereTetrahedron, horse_parallel, std::string("horse.ply"), false, true)
+    ->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_SphereTetrahedron, horse_unrelaxed_serial, std::string("horse.ply"), true, false)
+    ->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_SphereTetrahedron, horse_unrelaxed_parallel, std::string("horse.ply"), false, false)
     ->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_RelaxSweeps, horse_serial, std::string("horse.ply"), true)
     ->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -139,9 +139,12 @@ class Replay {
   // applied side by side (each writes its K and reads its footprint only). A step placed off the grid
   // takes the one-by-one path, which moves its footprint reading its 2-ring (a repair reaches
   // further). It runs when it is the first step not done, once the group before it is applied;
-  // otherwise it waits (the next batches end before it). Either way, of the later steps only those
-  // whose footprint lies outside the 2-ring of every such step go on: they neither read what it moves
-  // (their placements stay current) nor write what it reads. Nothing follows a repair.
+  // otherwise it waits: the next batches end before the first waiting step not done, every waiting step
+  // remembered (a step that waited behind another, met again by a full batch, cost that batch every
+  // placement after it: 3.07M placements for 0.69M splits at 1M vertices unrelaxed). Either way, of the
+  // later steps only those whose footprint lies outside the 2-ring of every such step go on: they
+  // neither read what it moves (their placements stay current) nor write what it reads. Nothing follows
+  // a repair.
   std::string in_batches() {
     const size_t n = rec_.size();
     std::vector<uint8_t> done(n, 0);
@@ -154,9 +157,13 @@ class Replay {
     std::vector<Vec3> pos, pos_now;
     std::vector<SplitPlacement> how;
     size_t first = 0, count = 0, level_end = next_level(0);
-    size_t wait = n;  // a step that waits for the one-by-one path: batches end before it
+    // Steps that wait for the one-by-one path: batches end before the first of them not done (one placed
+    // on the grid at last, after a repair moved its star, is done).
+    std::vector<size_t> waiting_steps;
     while (first < n) {
-      if (wait < n && done[wait]) wait = n;  // it was placed on the grid at last (a repair moved its star)
+      waiting_steps.erase(std::remove_if(waiting_steps.begin(), waiting_steps.end(), [&](size_t q) { return done[q] != 0; }),
+                          waiting_steps.end());
+      const size_t wait = waiting_steps.empty() ? n : *std::min_element(waiting_steps.begin(), waiting_steps.end());
       const size_t budget = std::max(kMinBatch, static_cast<size_t>(kBatchShare * double(s_.vertices + count)));
       next_split_batch(m_, rec_, done, first, std::min(level_end, std::max(wait, first + 1)), budget, marks, batch, exec_);
       const std::vector<int32_t>& steps = batch.steps;
@@ -191,7 +198,7 @@ class Replay {
           ++count, ++rep_.splits;
           while (first < n && done[first]) ++first;
         } else {
-          if (!waiting) wait = steps[x];
+          waiting_steps.push_back(steps[x]);
           waiting = true;
         }
         if (how[x] == SplitPlacement::None) break;
