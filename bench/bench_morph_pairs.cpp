@@ -4,8 +4,9 @@
 // accuracy as counters. Skips without the shared models; --quick (MM_BENCH_QUICK=1, as CI runs it) runs
 // spot -> cow only, as the six pairs take about three minutes. BM_MorphHighRes morphs the high-resolution
 // pair that scripts/make_highres writes (armadillo-1m.ply -> horse-1m.ply in $MM_HIGHRES, 1.4M and 1.6M
-// faces; skipped without it and in --quick), parallel, with the process's peak resident memory (peak_MB:
-// run it alone, --benchmark_filter=HighRes, for the morph's own peak).
+// faces; skipped without it and in --quick), parallel, at full resolution and with the inputs reduced to
+// 100k vertices first (--max-input-vertices), with the process's peak resident memory (peak_MB: run one
+// alone, e.g. --benchmark_filter=HighRes/max_input_vertices:0, for that morph's own peak).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -57,14 +58,18 @@ void BM_MorphHighRes(benchmark::State& state) {
   if (!dir || !fs::exists(source) || !fs::exists(target))
     return state.SkipWithError("no high-resolution pair: scripts/make_highres DIR, then MM_HIGHRES=DIR");
   const fs::path out = fs::temp_directory_path() / "mm-bench-morph-highres";
+  MorphOptions opt;
+  opt.max_input_vertices = static_cast<int32_t>(state.range(0));
   nlohmann::json rep;
   for (auto _ : state) {
-    rep = morph_files(source.string(), target.string(), MorphOptions{}, Exec{false, 0}, out);
+    rep = morph_files(source.string(), target.string(), opt, Exec{false, 0}, out);
     fs::remove_all(out);
   }
-  for (const char* s : {"read", "sphere", "warp", "metamesh", "error", "defects", "write"})
+  for (const char* s : {"read", "reduce", "sphere", "warp", "metamesh", "error", "defects", "write"})
     state.counters[std::string("t_") + s] = rep["seconds"].value(s, 0.0);
   state.counters["metamesh_vertices"] = rep["morph"].value("vertices", 0.0);
+  state.counters["source_hausdorff"] = rep["approximation_error"].value("source_hausdorff_relative", 0.0);
+  state.counters["target_hausdorff"] = rep["approximation_error"].value("target_hausdorff_relative", 0.0);
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   state.counters["peak_MB"] = static_cast<double>(u.ru_maxrss) / 1024.0;
@@ -72,7 +77,7 @@ void BM_MorphHighRes(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_MorphHighRes)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_MorphHighRes)->ArgName("max_input_vertices")->Arg(0)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 // (presimplify -1: the default)
 #define MM_PAIR(name, pair, reverse)                                                                 \

@@ -62,6 +62,10 @@ Register reg(50, [](CLI::App& app, int* status) {
   sub->add_option("--jobs", a->opt.jobs, "pairs morphed at once (0: chosen from the input sizes)")
       ->capture_default_str();
   sub->add_option("--shard", a->shard, "take shard K of N of the manifest (K/N, 1-based)")->capture_default_str();
+  sub->add_option("--max-input-vertices", a->opt.morph.max_input_vertices,
+                  "reduce an input with more vertices to this many before its morph (as morph's option; 0: never)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_flag("--resume", a->opt.resume, "skip pairs whose output is complete");
   sub->add_flag("--quiet", a->quiet, "no progress lines on stderr");
   add_exec_options(*sub, a->exec);

@@ -33,6 +33,11 @@ void add_morph_options(CLI::App& sub, MorphArgs& a) {
                  "(its removed vertices stay within --tolerance all the same; 0: overlay the inputs as they are)")
       ->check(CLI::Range(0.0, 0.9))
       ->capture_default_str();
+  sub.add_option("--max-input-vertices", a.opt.max_input_vertices,
+                 "reduce an input with more vertices to this many by QEM before the sphere stage, its feature "
+                 "points kept (the errors are still measured against the input; 0: never)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub.add_option("--memory-limit", a.opt.memory_limit_gb,
                  "metamesh: refuse, before the work, inputs whose morph would need more memory than this "
                  "(GB, estimated from their sizes; 0: no limit)")

@@ -161,6 +161,27 @@ TEST(Batch, ResumeSkipsCompletePairs) {
   EXPECT_EQ(again["pairs"][0]["status"], "ok");  // morphed again
 }
 
+// --max-input-vertices changes what a pair's morph is (its inputs may be reduced): an output made with
+// another value is not complete, whether or not any input is large enough to be reduced.
+TEST(Batch, ResumeMorphsAgainPairsMadeWithAnotherMaxInputVertices) {
+  const fs::path d = test::temp_dir("resume-reduce");
+  const fs::path m = write_manifest(d);
+  const nlohmann::json first = run_batch(m.string(), d / "out", quick(), Exec{});
+  BatchOptions o = quick();
+  o.resume = true;
+  o.morph.max_input_vertices = 1000000;
+  const nlohmann::json s = run_batch(m.string(), d / "out", o, Exec{});
+  const nlohmann::json again = run_batch(m.string(), d / "out", o, Exec{});
+  int ok = 0;
+  for (size_t i = 0; i < first["pairs"].size(); ++i) {
+    if (first["pairs"][i]["status"] != "ok") continue;  // the manifest's broken pair
+    ++ok;
+    EXPECT_EQ(s["pairs"][i]["status"], "ok") << s["pairs"][i]["name"];
+    EXPECT_EQ(again["pairs"][i]["status"], "complete (resumed)") << again["pairs"][i]["name"];
+  }
+  EXPECT_EQ(ok, 2);
+}
+
 TEST(Batch, StopFlagInterruptsCleanly) {
   const fs::path d = test::temp_dir("stop");
   const fs::path m = write_manifest(d);

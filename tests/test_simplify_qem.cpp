@@ -147,6 +147,23 @@ TEST(Simplify, SerialAndParallelGiveTheSameResultBitwise) {
   }
 }
 
+// SimplifyOptions::pinned (the feature points of a reduced morph input): no collapse removes or moves
+// them, through the batch passes and the queue.
+TEST(Simplify, PinnedVerticesAreNeitherRemovedNorMoved) {
+  const TriMesh m = normalized_blob(5);
+  SimplifyOptions o = to_count(300);
+  o.pinned = {0, 7, 1000, m.num_vertices() - 1};
+  const SimplifyResult s = simplify(m, o);
+  expect_valid(s, 300);
+  for (int32_t v : o.pinned) {
+    EXPECT_TRUE(s.alive[v]) << v;
+    EXPECT_EQ(s.V[v], m.V[v]) << v;
+  }
+  const SimplifyResult free = simplify(m, to_count(300));
+  EXPECT_FALSE(free.alive[0] && free.alive[7] && free.alive[1000] && free.alive[m.num_vertices() - 1])
+      << "the blob keeps these vertices unpinned too: the test shows nothing";
+}
+
 TEST(Simplify, FurtherReachesTetrahedron) {
   const TriMesh m = normalized_blob(4);
   SimplifyResult s = simplify(m, to_count(600));

@@ -96,7 +96,7 @@ namespace {
 
 // The summary of a complete earlier output of `p` in dir (as output_complete defines it), or null. A
 // report that does not parse or lacks a field, whatever its content, only makes the output incomplete.
-nlohmann::json resumed_summary(const fs::path& dir, const BatchPair& p) {
+nlohmann::json resumed_summary(const fs::path& dir, const BatchPair& p, int32_t max_input_vertices = 0) {
   std::ifstream f(dir / "report.json");
   if (!f) return nullptr;
   const nlohmann::json r = nlohmann::json::parse(f, nullptr, false);
@@ -104,7 +104,8 @@ nlohmann::json resumed_summary(const fs::path& dir, const BatchPair& p) {
     const nlohmann::json& o = r.at("options");
     if (r.at("source").at("path") != p.source || r.at("target").at("path") != p.target ||
         o.at("features") != p.features || o.at("frames") != p.frames || o.at("topology") != to_string(p.topology) ||
-        o.at("interpolation") != to_string(p.interpolation))
+        o.at("interpolation") != to_string(p.interpolation) ||
+        o.value("max_input_vertices", 0) != max_input_vertices)
       return nullptr;
     for (const char* name :
          {"meta_source.obj", "meta_target.obj", "sphere_source.obj", "sphere_target.obj", "morph.glb"})
@@ -178,7 +179,7 @@ nlohmann::json run_batch(const std::string& manifest, const fs::path& out_dir, c
       nlohmann::json res;
       if (batch_stop_flag()) {
         res = {{"name", p.name}, {"status", "interrupted"}};
-      } else if (opt.resume && !(res = resumed_summary(dir, p)).is_null()) {
+      } else if (opt.resume && !(res = resumed_summary(dir, p, opt.morph.max_input_vertices)).is_null()) {
         res["status"] = "complete (resumed)";
       } else {
         MorphOptions mo = opt.morph;

@@ -17,6 +17,7 @@
 #include "engine/metamesh/simplify_on_sphere.hpp"
 #include "engine/morph/metamesh_json.hpp"
 #include "engine/morph/pose_path.hpp"
+#include "engine/morph/reduce_input.hpp"
 #include "engine/morph/rigid_path.hpp"
 #include "engine/morph/staging_dir.hpp"
 #include "engine/simplify/normalize.hpp"
@@ -82,11 +83,34 @@ void write_frames(const std::filesystem::path& dir, const FramePath& path, const
 
 nlohmann::json side_json(const Side& s) {
   return {{"path", s.path},
-          {"vertices", s.in.mesh.num_vertices()},
-          {"faces", s.in.mesh.num_faces()},
+          {"vertices", s.input_mesh().num_vertices()},
+          {"faces", s.input_mesh().num_faces()},
           {"warnings", s.in.warnings},
           {"read_seconds", s.t_read},
+          {"reduced", s.reduction},
           {"sphere", s.sphere.report.to_json()}};
+}
+
+// MorphOptions::max_input_vertices: the side's mesh reduced, `pinned` kept, the file's numbering and the
+// original kept alongside; returns the reduced index of each vertex of the mesh before (empty: not reduced).
+std::vector<int32_t> reduce(Side& s, int32_t max_vertices, const std::vector<int32_t>& pinned, const Exec& exec) {
+  if (max_vertices <= 0 || s.in.mesh.num_vertices() <= max_vertices) return {};
+  ReducedInput r = reduce_input(s.in.mesh, max_vertices, pinned, exec);
+  std::vector<int32_t> to_file(r.input.size());
+  std::vector<int32_t> from_file(s.in.from_file.size(), -1);
+  for (size_t i = 0; i < r.input.size(); ++i) {
+    to_file[i] = s.in.to_file[r.input[i]];
+    from_file[to_file[i]] = static_cast<int32_t>(i);
+  }
+  s.reduction = {{"vertices", r.mesh.num_vertices()},
+                 {"faces", r.mesh.num_faces()},
+                 {"max_vertex_distance_relative", r.max_distance},
+                 {"seconds", r.seconds}};
+  s.original = std::move(s.in.mesh);
+  s.in.mesh = std::move(r.mesh);
+  s.in.to_file = std::move(to_file);
+  s.in.from_file = std::move(from_file);
+  return std::move(r.kept);
 }
 
 // The default morph mesh holds the whole overlay of its two inputs: refuse a pair it would not fit (an
@@ -245,11 +269,22 @@ MorphComputation compute_in_arena(const std::string& source, const std::string& 
   auto both = [&](auto&& f) { mm::parallel_invoke(exec, [&] { f(src); }, [&] { f(tgt); }); };
   both(load);
   c.t_read = t.seconds();
-  if (opt.topology == Topology::Metamesh) check_memory(src, tgt, opt.presimplify, opt.memory_limit_gb);
-
   if (!opt.features.empty())
     c.pairs = read_features(opt.features, FeatureSide{"source", &src.in.mesh.V, &src.in.from_file},
                             FeatureSide{"target", &tgt.in.mesh.V, &tgt.in.from_file}, c.feature_warnings);
+  if (opt.max_input_vertices > 0) {
+    t.reset();
+    std::vector<int32_t> kept[2];
+    mm::parallel_invoke(
+        exec, [&] { kept[0] = reduce(src, opt.max_input_vertices, feature_vertices(c.pairs, 0), exec); },
+        [&] { kept[1] = reduce(tgt, opt.max_input_vertices, feature_vertices(c.pairs, 1), exec); });
+    for (FeaturePair& p : c.pairs) {
+      if (!kept[0].empty()) p.source = kept[0][p.source];
+      if (!kept[1].empty()) p.target = kept[1][p.target];
+    }
+    c.t_reduce = t.seconds();
+  }
+  if (opt.topology == Topology::Metamesh) check_memory(src, tgt, opt.presimplify, opt.memory_limit_gb);
 
   stage("sphere");
   t.reset();
@@ -358,9 +393,10 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
     // The end that is the input's own surface by construction (t = 1 of the metamesh; the input itself for
     // the source and target topologies) is checked with a tenth of the samples; the approximated end
     // gets them all.
-    auto sides = [&](const TriMesh& input, const TriMesh& mesh, const char* name, bool exact) {
+    auto sides = [&](const TriMesh& input, const TriMesh& mesh, const char* name, bool exact, bool reduced) {
       nlohmann::json side = nlohmann::json::object();
       HausdorffOptions ho = h;
+      ho.b_on_a = !reduced;  // a reduced input's morph vertices lie on the reduced surface only
       if (exact) {  // the input's vertices are the mesh's own too: only area samples are measured
         ho.samples = std::max<int64_t>(1, h.samples / 10);
         ho.a_on_b = true;
@@ -377,14 +413,17 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
                                             {"samples", ho.samples}};
       return side;
     };
-    const bool source_exact = opt.topology == Topology::Source || opt.topology == Topology::Overlay;
-    const bool target_exact = opt.topology == Topology::Target || opt.topology == Topology::Overlay ||
-                              opt.topology == Topology::Pseudo;
+    // A reduced input is approximated at its end whatever the topology.
+    const bool source_exact =
+        (opt.topology == Topology::Source || opt.topology == Topology::Overlay) && src.original.V.empty();
+    const bool target_exact = (opt.topology == Topology::Target || opt.topology == Topology::Overlay ||
+                               opt.topology == Topology::Pseudo) &&
+                              tgt.original.V.empty();
     // The two sides side by side: their serial parts (BVH and KD-tree builds) overlap.
     nlohmann::json source_errors, target_errors;
     mm::parallel_invoke(
-        exec, [&] { source_errors = sides(src.in.mesh, start, "source", source_exact); },
-        [&] { target_errors = sides(tgt.in.mesh, end_mesh, "target", target_exact); });
+        exec, [&] { source_errors = sides(src.input_mesh(), start, "source", source_exact, !src.original.V.empty()); },
+        [&] { target_errors = sides(tgt.input_mesh(), end_mesh, "target", target_exact, !tgt.original.V.empty()); });
     errors.update(source_errors);
     errors.update(target_errors);
     t_error = te.seconds();
@@ -408,9 +447,11 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
   double t_defects = 0.0;
   auto measure_defects = [&] {
     Timer td;
-    defects = morph_defects_json(src.in.mesh, tgt.in.mesh, start.F,
+    // The inputs' own counts: those of the files' meshes (the presimplification counted the reduced ones).
+    defects = morph_defects_json(src.input_mesh(), tgt.input_mesh(), start.F,
                                  [&](double t, std::vector<Vec3>& V) { path.frame(t, V); }, exec,
-                                 {c.input_intersections[0], c.input_intersections[1]});
+                                 {src.original.V.empty() ? c.input_intersections[0] : -1,
+                                  tgt.original.V.empty() ? c.input_intersections[1] : -1});
     t_defects = td.seconds();
   };
   if (opt.error_samples > 0) stage("error");
@@ -426,6 +467,7 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
         {"topology", to_string(opt.topology)},
         {"interpolation", to_string(opt.interpolation)},
         {"frame_precision", opt.frame_precision == Precision::Single ? "single" : "double"},
+        {"max_input_vertices", opt.max_input_vertices},
         {"glb", {{"enabled", opt.glb.enabled}, {"keys", opt.glb.keys}, {"key_error", opt.glb.key_error},
                  {"duration", opt.glb.duration},
                  {"compression", to_string(opt.glb.compression)}}},
@@ -450,6 +492,7 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
       {"glb", glb},
       {"seconds",
        {{"read", c.t_read},
+        {"reduce", c.t_reduce},
         {"sphere", c.t_sphere},
         {"warp", c.t_warp},
         {"metamesh", c.t_meta},

@@ -49,6 +49,9 @@ struct MorphOptions {
   // --topology metamesh: each input is first simplified on its sphere to this share of
   // two_ended.tolerance (engine/metamesh/simplify_on_sphere.hpp; 0: the inputs are overlaid as they are).
   double presimplify = 0.5;
+  // An input with more vertices than this is first reduced to this many by QEM, its feature vertices
+  // pinned (engine/morph/reduce_input.hpp; 0: never). The errors are still measured against the input.
+  int32_t max_input_vertices = 0;
   // --topology metamesh refuses, before the sphere stage, inputs whose morph would need more memory than
   // this by estimate_two_ended (engine/metamesh/simplify_two_ended.hpp), in GB (0: no limit).
   double memory_limit_gb = 8.0;
@@ -68,11 +71,15 @@ double stage_start_fraction(const std::string& stage);
 // One input through stages 3.1-3.4.
 struct MorphSide {
   std::string path;
-  MorphInput in;          // validated mesh, input coordinates
+  MorphInput in;          // validated mesh, input coordinates (reduced: MorphOptions::max_input_vertices)
+  TriMesh original;       // the validated mesh before the reduction (empty when not reduced)
+  nlohmann::json reduction;  // the reduction's figures (null when not reduced)
   PoseTransform pose;     // 3.1
   SphereResult sphere;    // 3.3, warped in place by 3.4
   std::vector<Vec3> unwarped;  // sphere.S before the warp (MorphOptions::keep_unwarped only)
   double t_read = 0.0;
+  // The input the morph approximates: the file's mesh, reduced or not.
+  const TriMesh& input_mesh() const { return original.V.empty() ? in.mesh : original; }
 };
 
 // Everything the morph computes before writing: the two sides, the warp, and the morph itself as
@@ -89,7 +96,7 @@ struct MorphComputation {
   std::vector<Vec3> end;
   nlohmann::json metamesh_report;
   int64_t input_intersections[2] = {-1, -1};  // the inputs' self-intersecting pairs, if a stage counted them
-  double t_read = 0, t_sphere = 0, t_warp = 0, t_meta = 0;
+  double t_read = 0, t_reduce = 0, t_sphere = 0, t_warp = 0, t_meta = 0;
 };
 
 // Stages 3.1-3.6 in memory, every stage under exec.

@@ -166,7 +166,8 @@ std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
 // corner); the record and the result are written in the input's numbering.
 class Collapser {
  public:
-  Collapser(SimplifyResult& s, const std::vector<Tri>& F, double length_weight, const Exec& exec)
+  Collapser(SimplifyResult& s, const std::vector<Tri>& F, double length_weight, const std::vector<int32_t>& pinned,
+            const Exec& exec)
       : s_(s), rec0_(s.record.size()), exec_(exec) {
     const int32_t n_in = static_cast<int32_t>(s.V.size());
     {
@@ -189,6 +190,13 @@ class Collapser {
       }
     }
     twin_ = build_twins(F_, nv);
+    if (!pinned.empty()) {
+      std::vector<int32_t> inv(n_in, -1);
+      for (int32_t i = 0; i < nv; ++i) inv[order_[i]] = i;
+      pinned_.assign(nv, 0);
+      for (int32_t v : pinned)
+        if (v >= 0 && v < n_in && inv[v] >= 0) pinned_[inv[v]] = 1;
+    }
     out_.assign(nv, -1);
     for (int32_t h = 0; h < static_cast<int32_t>(twin_.size()); ++h) out_[from(h)] = h;
     deg_.assign(nv, 0);
@@ -448,6 +456,7 @@ class Collapser {
   }
 
   bool try_collapse(int32_t h, bool geometric) {
+    if (!pinned_.empty() && (pinned_[from(h)] || pinned_[to(h)])) return false;
     if (!link_ok(h)) return false;
     int32_t r = from(h), k = to(h);
     const Quadric q = edge_quadric(r, k);
@@ -552,6 +561,7 @@ class Collapser {
   std::vector<int32_t> twin_, out_, deg_;
   std::vector<int32_t> rem_, kept_, removed_at_;  // this run's collapses, internal numbering
   std::vector<uint8_t> fdead_;
+  std::vector<uint8_t> pinned_;  // SimplifyOptions::pinned, internal numbering (empty: none)
   std::vector<Quadric> Q_;
   struct Slot {
     uint32_t cost = kNoEntry, queued = kNoEntry;
@@ -567,7 +577,7 @@ class Collapser {
 };
 
 void run(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& opt, bool fallback, const Exec& exec) {
-  Collapser c(s, F, opt.length_weight, exec);
+  Collapser c(s, F, opt.length_weight, opt.pinned, exec);
   s.stop = c.run(opt, fallback);
   if (s.stop != StopReason::ErrorThreshold) c.finish();
   s.vertices = 0;

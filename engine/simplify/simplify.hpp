@@ -37,6 +37,7 @@ struct SimplifyOptions {
   // (a, b) collapsing to x. 0 is plain QEM; > 0 makes flat regions (zero quadric cost) decimate evenly,
   // short edges first, instead of into fans of needles.
   double length_weight = 0.0;
+  std::vector<int32_t> pinned;  // vertices never removed nor moved: no collapse touches them
 };
 
 enum class StopReason { TargetReached, ErrorThreshold, NoValidCollapse };
