@@ -17,7 +17,8 @@
 // along a Morton curve (the loop is bound by memory latency); record and result use the input numbering.
 // On the parallel path the edges' costs are computed side by side (the first ones, and the re-costed ones
 // before each batch pass and before the queue): each edge's alone, so the result is the serial one bit
-// for bit. The collapses stay in one sequence.
+// for bit; so are the twins and each batch pass's sorted snapshot (a stable radix sort, chunks side by
+// side). The collapses stay in one sequence.
 //
 // A collapse of edge (r -> k) into position p is accepted only if
 //   - link condition: the common neighbours of r and k are exactly the two opposite vertices;
@@ -133,7 +134,7 @@ uint32_t cost_bits(double cost) {
 }
 
 // Twins of the halfedges of a closed, consistently oriented mesh (the input is validated).
-std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
+std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv, const Exec& exec) {
   const int32_t nh = static_cast<int32_t>(3 * F.size());
   std::vector<int32_t> start(nv + 1, 0), out_h(nh), out_to(nh), twin(nh, -1);
   for (const Tri& t : F)
@@ -146,17 +147,21 @@ std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
       out_h[k] = 3 * f + i;
       out_to[k] = F[f][i == 2 ? 0 : i + 1];
     }
-  for (int32_t a = 0; a < nv; ++a)  // each edge once, from its smaller end; both halfedges at once
-    for (int32_t k = start[a]; k < start[a + 1]; ++k) {
-      const int32_t b = out_to[k];
-      if (b < a) continue;
-      for (int32_t m = start[b]; m < start[b + 1]; ++m)
-        if (out_to[m] == a) {
-          twin[out_h[k]] = out_h[m];
-          twin[out_h[m]] = out_h[k];
-          break;
-        }
-    }
+  // Each edge once, from its smaller end, both halfedges at once: side by side on the parallel path (each
+  // halfedge is written by one edge only).
+  mm::for_range(exec, int32_t{0}, nv, 4096, [&](int32_t lo, int32_t hi) {
+    for (int32_t a = lo; a < hi; ++a)
+      for (int32_t k = start[a]; k < start[a + 1]; ++k) {
+        const int32_t b = out_to[k];
+        if (b < a) continue;
+        for (int32_t m = start[b]; m < start[b + 1]; ++m)
+          if (out_to[m] == a) {
+            twin[out_h[k]] = out_h[m];
+            twin[out_h[m]] = out_h[k];
+            break;
+          }
+      }
+  });
   for (int32_t h = 0; h < nh; ++h)
     if (twin[h] < 0) throw Error("simplify: the mesh is not closed (halfedge " + std::to_string(h) + ")");
   return twin;
@@ -189,7 +194,7 @@ class Collapser {
         F_[start[std::min({u[0], u[1], u[2]})]++] = u;
       }
     }
-    twin_ = build_twins(F_, nv);
+    twin_ = build_twins(F_, nv, exec_);
     if (!pinned.empty()) {
       std::vector<int32_t> inv(n_in, -1);
       for (int32_t i = 0; i < nv; ++i) inv[order_[i]] = i;
@@ -386,6 +391,7 @@ class Collapser {
   // the 32 cost bits in 4 passes over keys listed in halfedge order (ties stay in halfedge order).
   void snapshot() {
     clean();
+    if (!exec_.serial) return snapshot_side_by_side();
     snap_.clear();
     for (int32_t h = 0; h < static_cast<int32_t>(slot_.size()); ++h)
       if (slot_[h].cost != kNoEntry) snap_.push_back(key(slot_[h].cost, h));
@@ -395,6 +401,59 @@ class Collapser {
       for (uint64_t k : snap_) ++count[((k >> shift) & 255) + 1];
       for (int i = 0; i < 256; ++i) count[i + 1] += count[i];
       for (uint64_t k : snap_) snap_tmp_[count[(k >> shift) & 255]++] = k;
+      snap_.swap(snap_tmp_);
+    }
+  }
+
+  // The parallel path's snapshot: the same keys in the same order. Chunks of the halfedges list their
+  // live keys side by side into their places; each radix pass counts the chunks' digits side by side,
+  // and each chunk then scatters its keys in order behind those of the chunks before it with the same
+  // digit, so the passes stay stable.
+  void snapshot_side_by_side() {
+    constexpr size_t kChunk = 1 << 16;
+    const size_t nh = slot_.size(), nc = (nh + kChunk - 1) / kChunk;
+    chunk_at_.assign(nc + 1, 0);
+    mm::for_range(exec_, size_t{0}, nc, 1, [&](size_t lo, size_t hi) {
+      for (size_t c = lo; c < hi; ++c) {
+        uint32_t n = 0;
+        for (size_t h = c * kChunk; h < std::min(nh, (c + 1) * kChunk); ++h) n += slot_[h].cost != kNoEntry;
+        chunk_at_[c + 1] = n;
+      }
+    });
+    for (size_t c = 0; c < nc; ++c) chunk_at_[c + 1] += chunk_at_[c];
+    snap_.resize(chunk_at_[nc]);
+    mm::for_range(exec_, size_t{0}, nc, 1, [&](size_t lo, size_t hi) {
+      for (size_t c = lo; c < hi; ++c) {
+        size_t at = chunk_at_[c];
+        for (size_t h = c * kChunk; h < std::min(nh, (c + 1) * kChunk); ++h)
+          if (slot_[h].cost != kNoEntry) snap_[at++] = key(slot_[h].cost, static_cast<int32_t>(h));
+      }
+    });
+    const size_t n = snap_.size(), kc = (n + kChunk - 1) / kChunk;
+    snap_tmp_.resize(n);
+    digit_at_.resize(256 * kc);
+    for (int shift = 32; shift < 64; shift += 8) {
+      mm::for_range(exec_, size_t{0}, kc, 1, [&](size_t lo, size_t hi) {
+        for (size_t c = lo; c < hi; ++c) {
+          uint32_t* count = &digit_at_[256 * c];
+          std::fill(count, count + 256, 0u);
+          for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) ++count[(snap_[i] >> shift) & 255];
+        }
+      });
+      uint32_t at = 0;
+      for (int d = 0; d < 256; ++d)
+        for (size_t c = 0; c < kc; ++c) {
+          const uint32_t m = digit_at_[256 * c + d];
+          digit_at_[256 * c + d] = at;
+          at += m;
+        }
+      mm::for_range(exec_, size_t{0}, kc, 1, [&](size_t lo, size_t hi) {
+        for (size_t c = lo; c < hi; ++c) {
+          uint32_t* next = &digit_at_[256 * c];
+          for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
+            snap_tmp_[next[(snap_[i] >> shift) & 255]++] = snap_[i];
+        }
+      });
       snap_.swap(snap_tmp_);
     }
   }
@@ -573,6 +632,7 @@ class Collapser {
   double length_ = 0.0;  // SimplifyOptions::length_weight times the mean face area
   std::vector<uint64_t> heap_, parked_;
   std::vector<uint64_t> snap_, snap_tmp_;  // batch passes: sorted edge keys
+  std::vector<uint32_t> chunk_at_, digit_at_;  // snapshot_side_by_side's offsets
   bool batching_ = false;                  // in a batch pass: re-costed edges are not queued
 };
 
