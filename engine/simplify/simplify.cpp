@@ -17,8 +17,8 @@
 // along a Morton curve (the loop is bound by memory latency); record and result use the input numbering.
 // On the parallel path the edges' costs are computed side by side (the first ones, and the re-costed ones
 // before each batch pass and before the queue): each edge's alone, so the result is the serial one bit
-// for bit; so are the twins and each batch pass's sorted snapshot (a stable radix sort, chunks side by
-// side). The collapses stay in one sequence.
+// for bit; so is each batch pass's sorted snapshot (a stable radix sort, chunks side by side). The
+// collapses stay in one sequence.
 //
 // A collapse of edge (r -> k) into position p is accepted only if
 //   - link condition: the common neighbours of r and k are exactly the two opposite vertices;
@@ -134,7 +134,7 @@ uint32_t cost_bits(double cost) {
 }
 
 // Twins of the halfedges of a closed, consistently oriented mesh (the input is validated).
-std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv, const Exec& exec) {
+std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
   const int32_t nh = static_cast<int32_t>(3 * F.size());
   std::vector<int32_t> start(nv + 1, 0), out_h(nh), out_to(nh), twin(nh, -1);
   for (const Tri& t : F)
@@ -147,21 +147,17 @@ std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv, const Ex
       out_h[k] = 3 * f + i;
       out_to[k] = F[f][i == 2 ? 0 : i + 1];
     }
-  // Each edge once, from its smaller end, both halfedges at once: side by side on the parallel path (each
-  // halfedge is written by one edge only).
-  mm::for_range(exec, int32_t{0}, nv, 4096, [&](int32_t lo, int32_t hi) {
-    for (int32_t a = lo; a < hi; ++a)
-      for (int32_t k = start[a]; k < start[a + 1]; ++k) {
-        const int32_t b = out_to[k];
-        if (b < a) continue;
-        for (int32_t m = start[b]; m < start[b + 1]; ++m)
-          if (out_to[m] == a) {
-            twin[out_h[k]] = out_h[m];
-            twin[out_h[m]] = out_h[k];
-            break;
-          }
-      }
-  });
+  for (int32_t a = 0; a < nv; ++a)  // each edge once, from its smaller end; both halfedges at once
+    for (int32_t k = start[a]; k < start[a + 1]; ++k) {
+      const int32_t b = out_to[k];
+      if (b < a) continue;
+      for (int32_t m = start[b]; m < start[b + 1]; ++m)
+        if (out_to[m] == a) {
+          twin[out_h[k]] = out_h[m];
+          twin[out_h[m]] = out_h[k];
+          break;
+        }
+    }
   for (int32_t h = 0; h < nh; ++h)
     if (twin[h] < 0) throw Error("simplify: the mesh is not closed (halfedge " + std::to_string(h) + ")");
   return twin;
@@ -194,7 +190,7 @@ class Collapser {
         F_[start[std::min({u[0], u[1], u[2]})]++] = u;
       }
     }
-    twin_ = build_twins(F_, nv, exec_);
+    twin_ = build_twins(F_, nv);
     if (!pinned.empty()) {
       std::vector<int32_t> inv(n_in, -1);
       for (int32_t i = 0; i < nv; ++i) inv[order_[i]] = i;
