@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <fstream>
-#include <optional>
 #include <utility>
 
 #include "engine/check/hausdorff.hpp"
@@ -366,13 +365,18 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
   const TriMesh& start = c.start;
   const std::vector<Vec3>& end = c.end;
 
-  // The approximation errors (a report figure) need only the morph's two ends: the parallel path computes
-  // them beside the frames' path, then the defects beside the files (mm::parallel_invoke; both pairs have
-  // serial parts, the BVH builds and the factorization, and the writing is bound by the file system).
+  // The approximation errors (a report figure) and the files are independent: the parallel path computes
+  // them side by side (mm::parallel_invoke; the writing is bound by the file system).
   nlohmann::json errors = nlohmann::json::object();
-  double t_error = 0.0, t_write = 0.0, t_path = 0.0;
   // The frames' path, set up once (the rigid path's factorization) for the frames, the glb and the defects.
-  std::optional<FramePath> path_of_frames;
+  Timer tp;
+  const FramePath path(start.V, end, start.F, opt.interpolation, pose_path(c, opt.interpolation, exec), exec,
+                       opt.untangle);
+  const double t_path = tp.seconds();
+  const nlohmann::json rigid_report = path.rigid() ? path.rigid()->report().to_json() : nlohmann::json(nullptr);
+  const nlohmann::json untangle_report =
+      path.untangle() ? path.untangle()->report().to_json() : nlohmann::json(nullptr);
+  double t_error = 0.0, t_write = 0.0;
   nlohmann::json glb;  // null when --no-glb
   auto measure = [&] {
     if (opt.error_samples <= 0) return;
@@ -430,10 +434,9 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
     write_mesh((out.path() / "meta_target.obj").string(), TriMesh{end, start.F});
     write_mesh((out.path() / "sphere_source.obj").string(), sphere_in_file_order(src));
     write_mesh((out.path() / "sphere_target.obj").string(), sphere_in_file_order(tgt));
-    if (opt.frames > 0)
-      write_frames(out.path() / "frames", *path_of_frames, start.F, opt.frames, opt.frame_precision, exec);
+    if (opt.frames > 0) write_frames(out.path() / "frames", path, start.F, opt.frames, opt.frame_precision, exec);
     if (opt.glb.enabled) {
-      const PositionsAt at = [&](double t, std::vector<Vec3>& V) { path_of_frames->frame(t, V); };
+      const PositionsAt at = [&](double t, std::vector<Vec3>& V) { path.frame(t, V); };
       glb = write_glb((out.path() / "morph.glb").string(), start.F, at,
                       opt.interpolation == Interpolation::Linear, opt.glb, exec).to_json();
     }
@@ -446,27 +449,14 @@ nlohmann::json morph_in_arena(const std::string& source, const std::string& targ
     Timer td;
     // The inputs' own counts: those of the files' meshes (the presimplification counted the reduced ones).
     defects = morph_defects_json(src.input_mesh(), tgt.input_mesh(), start.F,
-                                 [&](double t, std::vector<Vec3>& V) { path_of_frames->frame(t, V); }, exec,
+                                 [&](double t, std::vector<Vec3>& V) { path.frame(t, V); }, exec,
                                  {src.original.V.empty() ? c.input_intersections[0] : -1,
                                   tgt.original.V.empty() ? c.input_intersections[1] : -1});
     t_defects = td.seconds();
   };
   if (opt.error_samples > 0) stage("error");
-  mm::parallel_invoke(
-      exec,
-      [&] {
-        const Timer tp;
-        path_of_frames.emplace(start.V, end, start.F, opt.interpolation, pose_path(c, opt.interpolation, exec),
-                               exec, opt.untangle);
-        t_path = tp.seconds();
-      },
-      measure);
-  const FramePath& path = *path_of_frames;
-  const nlohmann::json rigid_report = path.rigid() ? path.rigid()->report().to_json() : nlohmann::json(nullptr);
-  const nlohmann::json untangle_report =
-      path.untangle() ? path.untangle()->report().to_json() : nlohmann::json(nullptr);
   stage("write");
-  mm::parallel_invoke(exec, measure_defects, write);
+  mm::parallel_invoke(exec, [&] { measure(); measure_defects(); }, write);
 
   nlohmann::json report = {
       {"source", side_json(src)},
