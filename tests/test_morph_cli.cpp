@@ -106,6 +106,7 @@ TEST_F(MorphCli, ExitStatus64OnAnInvalidOptionOrUsage) {
                                   "morph gen:icosphere:2 gen:u-capsule:8" + out + " --topology nope",  // bad name
                                   "morph gen:icosphere:2 gen:u-capsule:8" + out + " --frames -1",      // out of range
                                   "morph gen:icosphere:2 gen:u-capsule:8" + out + " --steps 0",
+                                  "morph gen:icosphere:2 gen:u-capsule:8" + out + " --max-input-vertices -1",
                                   "morph gen:cube gen:u-capsule:8" + out,                              // unknown shape
                                   std::string("nosuchcommand")}) {
     const CliRun r = run_cli(args);
@@ -166,6 +167,21 @@ TEST_F(MorphCli, BatchExits70WhenAPairFailsOnAnInternalErrorAndRecordsEachPairsK
   EXPECT_EQ(s["pairs"][1]["kind"], "invalid input");
   EXPECT_EQ(s["pairs"][1]["exit_status"], 2);
   EXPECT_EQ(entries(dir / "b"), std::vector<std::string>{"batch.json"});
+}
+
+// --max-input-vertices reaches the engine: the larger input is reduced to that many vertices, the other
+// is left alone, and the report says so (and keeps the file's sizes).
+TEST_F(MorphCli, MaxInputVerticesReducesTheLargerInputAndTheReportSaysSo) {
+  const CliRun r = run_cli("morph gen:icosphere:4 gen:u-capsule:8 --frames 2 --error-samples 1000 "
+                           "--max-input-vertices 600 -o " + (dir / "r").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json rep = nlohmann::json::parse(slurp(dir / "r" / "report.json"));
+  EXPECT_EQ(rep["options"]["max_input_vertices"], 600);
+  EXPECT_GT(rep["source"]["vertices"].get<int>(), 600);
+  EXPECT_EQ(rep["source"]["reduced"]["vertices"], 600);
+  EXPECT_GT(rep["source"]["reduced"]["max_vertex_distance_relative"].get<double>(), 0.0);
+  EXPECT_LE(rep["target"]["vertices"].get<int>(), 600) << "the target is small enough not to be reduced";
+  EXPECT_TRUE(rep["target"]["reduced"].is_null());
 }
 
 // --threads applies inside the engine: one and two threads write the same bytes.
