@@ -2,7 +2,9 @@
 // Armadillo and horse, to 2000 and 500 vertices, from the same PCA-normalized input. meshopt gets the
 // matching face budget (2V - 4 faces) and an unbounded error. The counters of the mm runs (the serial path):
 // cpu_ms (best run), meshopt_ms (best run, interleaved with them) and ratio = cpu_ms / meshopt_ms, all in
-// thread CPU time.
+// thread CPU time. BM_SimplifyChunked: the chunked batch passes (meshes of 65536 vertices or more) on a
+// generated 96k-vertex octopus to 1000 vertices, parallel (path 0) against serial (path 1) in wall time;
+// each run's result is compared with the other path's, bitwise.
 #include <benchmark/benchmark.h>
 
 #include <ctime>
@@ -11,6 +13,7 @@
 #include <map>
 #include <string>
 
+#include "engine/gen/shapes.hpp"
 #include "engine/io/mesh_io.hpp"
 #include "engine/simplify/normalize.hpp"
 #include "engine/simplify/simplify.hpp"
@@ -98,7 +101,31 @@ void BM_Simplify(benchmark::State& state, const std::string& name) {
 #endif
 }
 
+void BM_SimplifyChunked(benchmark::State& state) {
+  static const TriMesh m = [] {
+    TriMesh g = make_shape("octopus", 120);
+    apply_pose(pca_pose(g.V, g.F), g.V);
+    return g;
+  }();
+  static std::vector<Vec3> reference;  // the first finished run's positions, either path
+  const bool serial = state.range(0) == 1;
+  SimplifyOptions opt;
+  opt.target_vertices = 1000;
+  opt.use_error_rule = false;
+  opt.length_weight = 0.01;  // the sphere stage's
+  SimplifyResult s;
+  for (auto _ : state) {
+    s = simplify(m, opt, Exec{serial, 0});
+    benchmark::DoNotOptimize(s.V.data());
+  }
+  state.counters["vertices"] = m.num_vertices();
+  if (reference.empty()) reference = s.V;
+  else if (reference != s.V) state.SkipWithError("serial/parallel mismatch");
+}
+
 }  // namespace
+
+BENCHMARK(BM_SimplifyChunked)->Arg(0)->Arg(1)->ArgName("path")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 #ifdef MM_HAVE_MESHOPT
 BENCHMARK_CAPTURE(BM_Meshopt, armadillo, std::string("armadillo.obj"))->Arg(2000)->Arg(500)->Unit(benchmark::kMillisecond);

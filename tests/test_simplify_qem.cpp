@@ -51,6 +51,27 @@ std::vector<int32_t> ring_of(const std::vector<Tri>& F, int32_t r, int32_t k) {
   return ring;
 }
 
+// s's record replays back to m's faces and positions; before each of `samples` collapses spread over
+// it (the state replay_splits(s, i)), r's fan is the recorded ring.
+void expect_replays_back(const TriMesh& m, const SimplifyResult& s, size_t samples) {
+  const CollapseRecord& rec = s.record;
+  ASSERT_EQ(rec.ring_offset.size(), rec.size() + 1);
+  EXPECT_EQ(test::canonical(replay_splits(s)), test::canonical(m.F));
+  for (size_t i = 0; i < rec.size(); i += std::max<size_t>(1, rec.size() / samples)) {
+    const std::vector<Tri> F = replay_splits(s, i);
+    EXPECT_EQ(F.size(), s.F.size() + 2 * (rec.size() - i));
+    const std::vector<int32_t> want(rec.ring.begin() + rec.ring_offset[i], rec.ring.begin() + rec.ring_offset[i + 1]);
+    EXPECT_EQ(ring_of(F, rec.removed[i], rec.kept[i]), want) << "collapse " << i;
+  }
+  std::vector<Vec3> V = s.V;
+  for (size_t i = rec.size(); i-- > 0;) {
+    EXPECT_EQ(V[rec.kept[i]], rec.kept_after[i]);
+    V[rec.kept[i]] = rec.kept_before[i];
+    V[rec.removed[i]] = rec.removed_pos[i];
+  }
+  EXPECT_EQ(V, m.V);
+}
+
 SimplifyOptions to_count(int32_t n) {
   SimplifyOptions o;
   o.target_vertices = n;
@@ -72,25 +93,7 @@ TEST(Simplify, TopologyKeptAtTargets) {
 
 TEST(Simplify, ReplayRestoresInputFacesAndRingsMatch) {
   const TriMesh m = normalized_blob(4);
-  const SimplifyResult s = simplify(m, to_count(300));
-  const CollapseRecord& rec = s.record;
-  ASSERT_EQ(rec.ring_offset.size(), rec.size() + 1);
-  EXPECT_EQ(test::canonical(replay_splits(s)), test::canonical(m.F));
-  // The state before collapse i is replay_splits(s, i): there, r's fan is the recorded ring.
-  for (size_t i = 0; i < rec.size(); i += rec.size() / 23) {
-    const std::vector<Tri> F = replay_splits(s, i);
-    EXPECT_EQ(F.size(), s.F.size() + 2 * (rec.size() - i));
-    const std::vector<int32_t> want(rec.ring.begin() + rec.ring_offset[i], rec.ring.begin() + rec.ring_offset[i + 1]);
-    EXPECT_EQ(ring_of(F, rec.removed[i], rec.kept[i]), want) << "collapse " << i;
-  }
-  // Positions replay back too.
-  std::vector<Vec3> V = s.V;
-  for (size_t i = rec.size(); i-- > 0;) {
-    EXPECT_EQ(V[rec.kept[i]], rec.kept_after[i]);
-    V[rec.kept[i]] = rec.kept_before[i];
-    V[rec.removed[i]] = rec.removed_pos[i];
-  }
-  EXPECT_EQ(V, m.V);
+  expect_replays_back(m, simplify(m, to_count(300)), 23);
 }
 
 TEST(Simplify, ErrorRuleStopsAtABlockBoundary) {
@@ -145,6 +148,64 @@ TEST(Simplify, SerialAndParallelGiveTheSameResultBitwise) {
     EXPECT_EQ(a.record.ring, b.record.ring);
     EXPECT_EQ(a.last_mse, b.last_mse);
   }
+}
+
+// A mesh of 65536 vertices or more runs its first batch passes in chunks side by side (simplify.cpp):
+// the chunks' collapses, their merge and the border sequence after them must be the same on the serial
+// path and on the parallel one whatever its thread count, with a count target inside a pass (the
+// chunks' caps) and with the error rule failing inside one.
+TEST(Simplify, ChunkedPassesGiveTheSameResultBitwiseOnEveryPath) {
+  const TriMesh m = normalized_blob(7);
+  ASSERT_GE(m.num_vertices(), 65536);
+  SimplifyOptions rule;
+  rule.max_error = 3e-9;  // fails in the second pass, among the chunks
+  for (const SimplifyOptions& o : {to_count(20000), to_count(100000), rule}) {
+    const SimplifyResult a = simplify(m, o, Exec{true, 0});
+    for (int threads : {1, 2}) {
+      const SimplifyResult b = simplify(m, o, Exec{false, threads});
+      EXPECT_EQ(a.stop, b.stop) << threads;
+      EXPECT_EQ(a.vertices, b.vertices) << threads;
+      EXPECT_EQ(a.F, b.F) << threads;
+      EXPECT_EQ(a.V, b.V) << threads;
+      EXPECT_EQ(a.record.removed, b.record.removed) << threads;
+      EXPECT_EQ(a.record.kept_after, b.record.kept_after) << threads;
+      EXPECT_EQ(a.record.ring, b.record.ring) << threads;
+      EXPECT_EQ(a.last_mse, b.last_mse) << threads;
+    }
+  }
+}
+
+// The chunks' records, merged in chunk order, are one valid collapse sequence: it replays back to the
+// input's faces and positions, and before each sampled collapse r's fan is the recorded ring. Pinned
+// vertices stay, unmoved, in the chunks as in the queue.
+TEST(Simplify, ChunkedPassesKeepTopologyAndPinsAndReplayBackToTheInput) {
+  const TriMesh m = normalized_blob(7);
+  SimplifyOptions o = to_count(20000);
+  o.pinned = {0, 7, 50000, 120000, m.num_vertices() - 1};
+  const SimplifyResult s = simplify(m, o);
+  EXPECT_EQ(s.stop, StopReason::TargetReached);
+  expect_valid(s, 20000);
+  for (int32_t v : o.pinned) {
+    EXPECT_TRUE(s.alive[v]) << v;
+    EXPECT_EQ(s.V[v], m.V[v]) << v;
+  }
+  ASSERT_EQ(static_cast<int32_t>(s.record.size()), m.num_vertices() - 20000);
+  expect_replays_back(m, s, 3);
+}
+
+// The error rule failing in a chunk's block: the run stops there, with every later chunk's collapses of
+// that pass undone, and the result is still a valid mesh that replays back to the input.
+TEST(Simplify, ErrorRuleFailingInAChunkStopsWithAValidMesh) {
+  const TriMesh m = normalized_blob(7);
+  SimplifyOptions o;
+  o.max_error = 1e-9;  // fails in the first pass
+  const SimplifyResult s = simplify(m, o);
+  EXPECT_EQ(s.stop, StopReason::ErrorThreshold);
+  EXPECT_GT(s.last_mse, o.max_error);
+  EXPECT_GT(s.vertices, m.num_vertices() / 2);  // inside the first pass, which takes about half
+  EXPECT_LT(s.vertices, m.num_vertices());
+  expect_valid(s, s.vertices);
+  EXPECT_EQ(test::canonical(replay_splits(s)), test::canonical(m.F));
 }
 
 // SimplifyOptions::pinned (the feature points of a reduced morph input): no collapse removes or moves

@@ -17,8 +17,9 @@
 // along a Morton curve (the loop is bound by memory latency); record and result use the input numbering.
 // On the parallel path the edges' costs are computed side by side (the first ones, and the re-costed ones
 // before each batch pass and before the queue): each edge's alone, so the result is the serial one bit
-// for bit; so is each batch pass's sorted snapshot (a stable radix sort, chunks side by side). The
-// collapses stay in one sequence.
+// for bit; so is each batch pass's sorted snapshot (a stable radix sort, chunks side by side). On a mesh
+// of 65536 vertices or more the first batch passes run in chunks of the vertices side by side (below);
+// the serial path runs the same chunks one after the other, so its result is the parallel one too.
 //
 // A collapse of edge (r -> k) into position p is accepted only if
 //   - link condition: the common neighbours of r and k are exactly the two opposite vertices;
@@ -66,11 +67,28 @@ namespace {
 constexpr double kMinCos = 0.3;       // faces may turn by up to acos(0.3) = 72.5 degrees
 constexpr double kMinQuality = 0.02;  // 4 sqrt(3) area / sum(edge^2); 1 for an equilateral triangle
 // Batch passes run down to kBatchFloor vertices (whatever the target, so that a run to N vertices is a
-// prefix of every run to fewer), each taking at most half of the vertices above it, while that is at
-// least kMinBatch. Measured on Armadillo and horse at 2000 and 500 vertices: Hausdorff within 1.25x of
-// CGAL's; batching further down, or whole passes, broke that bound at 2000 vertices.
+// prefix of every run to fewer where no chunk's cap binds), each taking at most half of the vertices
+// above it, while that is at least kMinBatch. Measured on Armadillo and horse at 2000 and 500
+// vertices: Hausdorff within 1.25x of CGAL's; batching further down, or whole passes, broke that bound
+// at 2000 vertices.
 constexpr int32_t kBatchFloor = 5000;
 constexpr int32_t kMinBatch = 64;
+// Chunked batch passes (the parallel QEM): a mesh of at least kChunkedMesh vertices is cut into chunks
+// of consecutive internal (Morton) numbers, max(kChunkMin, n / kMaxChunks) each, fixed for the run.
+// While at least kChunkedFloor vertices live, a pass runs each chunk's own edges side by side, in cost
+// order up to the pass's cost bound (the cost of the sorted edge at rank (edges per collapse of the last
+// pass) x goal, so that about `goal` collapse) and at most the chunk's share of the vertices above the
+// target. A chunk takes only collapses whose two rings lie in it: their stars are disjoint from every
+// other chunk's, so the chunks' collapses commute, their records merged in chunk order are one valid
+// sequence, and the result does not depend on the schedule. The edges across chunks, and those deferred
+// for a ring outside, follow in one sequence in cost order up to the same bound. The error rule judges
+// each chunk's collapses in blocks of `window`; a failing block undoes itself and every later chunk's
+// part of the pass. Measured on the 1M-vertex armadillo and horse at 20000, 2000 and 500 vertices:
+// Hausdorff 0.83-1.28x the plain passes' (5 of 6 lower); paper-size meshes stay on the plain passes.
+constexpr int32_t kChunkMin = 8192;
+constexpr int32_t kMaxChunks = 32;
+constexpr int32_t kChunkedMesh = 65536;   // smaller meshes: the plain passes only
+constexpr int32_t kChunkedFloor = 32768;  // below it the plain passes: the last ones decide the quality
 
 // Placement for an edge with endpoint positions pa, pb and summed quadric q; returns the cost.
 double place(const Quadric& q, const Vec3& pa, const Vec3& pb, Vec3& x) {
@@ -125,6 +143,7 @@ double point_triangle_d2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
 
 constexpr uint32_t kNoEntry = 0xffffffffu;  // a NaN pattern, never a cost
 constexpr uint32_t kDirty = 0xfffffffeu;    // batch passes: cost to compute at the next snapshot
+constexpr size_t kNone = ~size_t{0};
 
 uint32_t cost_bits(double cost) {
   const float c = std::isfinite(cost) ? static_cast<float>(cost) : FLT_MAX;  // cost >= 0
@@ -166,6 +185,25 @@ std::vector<int32_t> build_twins(const std::vector<Tri>& F, int32_t nv) {
 // The dynamic mesh works in its own vertex numbering (spatial_order) and face order (by smallest
 // corner); the record and the result are written in the input's numbering.
 class Collapser {
+  // Where a collapse writes its record, collapse lists, marks' tick and vertex count: the run's own
+  // (main_), or a chunk's in a chunked pass, merged into the run's after it.
+  struct Lane {
+    CollapseRecord* rec;
+    std::vector<int32_t>*rem, *kept;
+    size_t rec0;  // rec's size at rem[0]
+    uint32_t tick;
+    int32_t* alive;
+  };
+  struct Chunk {  // a chunk's pass, its buffers kept from pass to pass
+    CollapseRecord rec;
+    std::vector<int32_t> rem, kept;
+    std::vector<uint64_t> deferred;  // its edges met with a ring outside it, in cost order
+    int32_t removed = 0;             // minus the vertices it removed (its lane's count)
+    int32_t done = 0;
+    size_t failed = 0;               // its failing block's start (kNone: none)
+    double mse = 0.0;
+  };
+
  public:
   Collapser(SimplifyResult& s, const std::vector<Tri>& F, double length_weight, const std::vector<int32_t>& pinned,
             const Exec& exec)
@@ -216,6 +254,13 @@ class Collapser {
     mark_.assign(nv, 0);
     removed_at_.assign(nv, -1);
     alive_count_ = nv;
+    chunk_size_ = std::max(kChunkMin, (nv + kMaxChunks - 1) / kMaxChunks);
+    chunks_ = nv >= kChunkedMesh ? (nv + chunk_size_ - 1) / chunk_size_ : 1;
+    if (chunks_ > 1) {
+      chunk_alive_.assign(chunks_, 0);
+      for (int32_t v = 0; v < nv; ++v) ++chunk_alive_[v / chunk_size_];
+      chunk_.resize(chunks_);
+    }
     CollapseRecord& rec = s.record;
     for (auto* v : {&rec.removed, &rec.kept}) v->reserve(v->size() + nv);
     for (auto* v : {&rec.removed_pos, &rec.kept_before, &rec.kept_after}) v->reserve(v->size() + nv);
@@ -240,7 +285,7 @@ class Collapser {
     // After each collapse: the error rule at a block boundary; true when it stops the run.
     auto rule_stops = [&] {
       if (!rule || static_cast<int32_t>(s_.record.size() - block_start) != opt.window) return false;
-      s_.last_mse = block_mse(block_start, block_vertices);
+      s_.last_mse = block_mse(block_start, block_vertices, main_);
       if (s_.last_mse > opt.max_error) {
         undo_block(block_start);
         return true;
@@ -258,11 +303,27 @@ class Collapser {
       snapshot();
       const int32_t goal = (alive_count_ - kBatchFloor) / 2;
       int32_t done = 0;
-      for (size_t i = 0; i < snap_.size() && done < goal && alive_count_ > floor; ++i) {
-        const int32_t h = static_cast<int32_t>(snap_[i] & 0xffffffffu);
-        if (slot_[h].cost != static_cast<uint32_t>(snap_[i] >> 32) || !try_collapse(h, true)) continue;
-        ++done;
-        if (rule_stops()) return StopReason::ErrorThreshold;
+      if (chunks_ > 1 && alive_count_ >= kChunkedFloor) {
+        const size_t failed = chunked_pass(goal, floor, opt, done);
+        if (failed != kNone) {
+          undo_block(failed);
+          return StopReason::ErrorThreshold;
+        }
+        block_start = s_.record.size();  // the chunks judged their own blocks
+        block_vertices = alive_count_;
+        for (size_t i = 0; i < border_.size() && alive_count_ > floor; ++i) {
+          const int32_t h = static_cast<int32_t>(border_[i] & 0xffffffffu);
+          if (slot_[h].cost != static_cast<uint32_t>(border_[i] >> 32) || !try_collapse(h, true, main_)) continue;
+          ++done;
+          if (rule_stops()) return StopReason::ErrorThreshold;
+        }
+      } else {
+        for (size_t i = 0; i < snap_.size() && done < goal && alive_count_ > floor; ++i) {
+          const int32_t h = static_cast<int32_t>(snap_[i] & 0xffffffffu);
+          if (slot_[h].cost != static_cast<uint32_t>(snap_[i] >> 32) || !try_collapse(h, true, main_)) continue;
+          ++done;
+          if (rule_stops()) return StopReason::ErrorThreshold;
+        }
       }
       if (done == 0) break;
     }
@@ -296,7 +357,7 @@ class Collapser {
         continue;
       }
       sl.queued = kNoEntry;
-      if (!try_collapse(h, geometric)) {
+      if (!try_collapse(h, geometric, main_)) {
         parked_.push_back(e);
         continue;
       }
@@ -304,7 +365,7 @@ class Collapser {
       if (rule_stops()) return StopReason::ErrorThreshold;
     }
     if (rule && s_.record.size() > block_start) {  // the unfinished last block is judged too
-      const double mse = block_mse(block_start, block_vertices);
+      const double mse = block_mse(block_start, block_vertices, main_);
       if (mse > opt.max_error) {
         s_.last_mse = mse;
         undo_block(block_start);
@@ -454,6 +515,144 @@ class Collapser {
     }
   }
 
+  int32_t chunk_of_edge(int32_t h) const {
+    const int32_t a = from(h) / chunk_size_;
+    return a == to(h) / chunk_size_ ? a : chunks_;
+  }
+
+  // snap_ grouped by chunk (stable: each group in cost order), the edges across chunks last; bucket_at_
+  // receives the groups' bounds. Blocks of the list count and scatter side by side.
+  void group_by_chunk() {
+    constexpr size_t kBlock = 1 << 16;
+    const size_t n = snap_.size(), nb = (n + kBlock - 1) / kBlock, groups = chunks_ + 1;
+    digit_at_.assign(groups * nb, 0);
+    mm::for_range(exec_, size_t{0}, nb, 1, [&](size_t lo, size_t hi) {
+      for (size_t b = lo; b < hi; ++b)
+        for (size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
+          ++digit_at_[groups * b + chunk_of_edge(static_cast<int32_t>(snap_[i] & 0xffffffffu))];
+    });
+    bucket_at_.assign(groups + 1, 0);
+    uint32_t at = 0;
+    for (size_t g = 0; g < groups; ++g) {
+      bucket_at_[g] = at;
+      for (size_t b = 0; b < nb; ++b) {
+        const uint32_t m = digit_at_[groups * b + g];
+        digit_at_[groups * b + g] = at;
+        at += m;
+      }
+    }
+    bucket_at_[groups] = at;
+    snap_tmp_.resize(n);
+    mm::for_range(exec_, size_t{0}, nb, 1, [&](size_t lo, size_t hi) {
+      for (size_t b = lo; b < hi; ++b) {
+        uint32_t* next = &digit_at_[groups * b];
+        for (size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
+          snap_tmp_[next[chunk_of_edge(static_cast<int32_t>(snap_[i] & 0xffffffffu))]++] = snap_[i];
+      }
+    });
+    snap_.swap(snap_tmp_);
+  }
+
+  // Both rings of edge h's ends lie in chunk c (then so does the whole star a collapse of h touches).
+  bool rings_in(int32_t h, int32_t c) const {
+    for (const int32_t start : {h, twin_[h]}) {
+      int32_t x = start;
+      do {
+        if (to(x) / chunk_size_ != c) return false;
+        x = ccw(x);
+      } while (x != start);
+    }
+    return true;
+  }
+
+  // One chunk's part of a chunked pass: its edges in cost order up to cost `top` and at most `cap`
+  // collapses, in its own lane.
+  void run_chunk(int32_t c, uint32_t top, int32_t cap, int32_t pass_vertices, uint32_t tick,
+                 const SimplifyOptions& opt) {
+    Chunk& ch = chunk_[c];
+    for (auto* v : {&ch.rec.removed, &ch.rec.kept, &ch.rec.ring}) v->clear();
+    for (auto* v : {&ch.rec.removed_pos, &ch.rec.kept_before, &ch.rec.kept_after}) v->clear();
+    ch.rec.ring_offset.assign(1, 0);
+    ch.rem.clear(), ch.kept.clear(), ch.deferred.clear();
+    ch.removed = 0, ch.done = 0, ch.failed = kNone;
+    Lane ln{&ch.rec, &ch.rem, &ch.kept, 0, tick, &ch.removed};
+    const bool rule = opt.use_error_rule && opt.window > 0;
+    size_t block = 0;
+    auto fails = [&] {  // the block from `block` on, judged as the run's are
+      ch.mse = block_mse(block, pass_vertices, ln);
+      if (ch.mse > opt.max_error) return ch.failed = block, true;
+      block = ch.rec.size();
+      return false;
+    };
+    for (uint32_t i = bucket_at_[c]; i < bucket_at_[c + 1] && ch.done < cap; ++i) {
+      const int32_t h = static_cast<int32_t>(snap_[i] & 0xffffffffu);
+      const uint32_t cost = static_cast<uint32_t>(snap_[i] >> 32);
+      if (cost > top) break;
+      if (slot_[h].cost != cost) continue;
+      if (!rings_in(h, c)) {
+        ch.deferred.push_back(snap_[i]);
+        continue;
+      }
+      if (!try_collapse(h, true, ln)) continue;
+      ++ch.done;
+      if (rule && static_cast<int32_t>(ch.rec.size() - block) == opt.window && fails()) return;
+    }
+    if (rule && ch.rec.size() > block) fails();
+  }
+
+  // A chunked batch pass of about `goal` collapses: the edges as cheap as the (rank_per_collapse_ goal)-th
+  // (the last pass's edges per collapse, 3 at first: the serial pass went as far down), each chunk's
+  // side by side (at most its share of the vertices above `floor`, by its live ones), merged into the
+  // run in chunk order; border_ then receives the rest of the pass in cost order (the deferred edges and
+  // the edges across chunks). Returns the record index of the first failing block of the error rule
+  // (kNone: none), adds the chunks' collapses to done.
+  size_t chunked_pass(int32_t goal, int32_t floor, const SimplifyOptions& opt, int32_t& done) {
+    if (snap_.empty()) return kNone;
+    const size_t rank = std::min(snap_.size() - 1, static_cast<size_t>(rank_per_collapse_ * goal));
+    const uint32_t top = static_cast<uint32_t>(snap_[rank] >> 32);
+    group_by_chunk();
+    const int32_t pass_vertices = alive_count_;
+    const uint32_t tick = main_.tick;
+    main_.tick += 2 * static_cast<uint32_t>(snap_.size()) + 2 * static_cast<uint32_t>(chunks_);
+    mm::for_range(exec_, int32_t{0}, chunks_, 1, [&](int32_t lo, int32_t hi) {
+      for (int32_t c = lo; c < hi; ++c) {
+        const int32_t cap =
+            static_cast<int32_t>(static_cast<int64_t>(pass_vertices - floor) * chunk_alive_[c] / pass_vertices);
+        // Each edge takes at most one tick (its link test), each block one: disjoint ranges per chunk.
+        run_chunk(c, top, cap, pass_vertices, tick + 2 * bucket_at_[c] + 2 * static_cast<uint32_t>(c), opt);
+      }
+    });
+    size_t failed = kNone;
+    CollapseRecord& rec = s_.record;
+    for (Chunk& ch : chunk_) {
+      if (failed == kNone && ch.failed != kNone) failed = rec.size() + ch.failed, s_.last_mse = ch.mse;
+      for (size_t i = 0; i < ch.rem.size(); ++i) removed_at_[ch.rem[i]] = static_cast<int32_t>(rem_.size() + i);
+      rem_.insert(rem_.end(), ch.rem.begin(), ch.rem.end());
+      kept_.insert(kept_.end(), ch.kept.begin(), ch.kept.end());
+      rec.removed.insert(rec.removed.end(), ch.rec.removed.begin(), ch.rec.removed.end());
+      rec.kept.insert(rec.kept.end(), ch.rec.kept.begin(), ch.rec.kept.end());
+      rec.removed_pos.insert(rec.removed_pos.end(), ch.rec.removed_pos.begin(), ch.rec.removed_pos.end());
+      rec.kept_before.insert(rec.kept_before.end(), ch.rec.kept_before.begin(), ch.rec.kept_before.end());
+      rec.kept_after.insert(rec.kept_after.end(), ch.rec.kept_after.begin(), ch.rec.kept_after.end());
+      const int32_t base = static_cast<int32_t>(rec.ring.size());
+      rec.ring.insert(rec.ring.end(), ch.rec.ring.begin(), ch.rec.ring.end());
+      for (size_t i = 1; i < ch.rec.ring_offset.size(); ++i) rec.ring_offset.push_back(base + ch.rec.ring_offset[i]);
+      alive_count_ += ch.removed;
+      done += ch.done;
+    }
+    border_.clear();
+    for (const Chunk& ch : chunk_) border_.insert(border_.end(), ch.deferred.begin(), ch.deferred.end());
+    for (uint32_t i = bucket_at_[chunks_]; i < bucket_at_[chunks_ + 1]; ++i) {
+      const int32_t h = static_cast<int32_t>(snap_[i] & 0xffffffffu);
+      const uint32_t cost = static_cast<uint32_t>(snap_[i] >> 32);
+      if (cost > top) break;
+      if (slot_[h].cost == cost) border_.push_back(snap_[i]);
+    }
+    std::sort(border_.begin(), border_.end());
+    if (done > 0) rank_per_collapse_ = std::clamp(static_cast<double>(rank) / done, 1.0, 16.0);
+    return failed;
+  }
+
   // The heap of the sequential phase: one entry per live edge, on its canonical halfedge.
   void build_heap() {
     heap_.clear();
@@ -477,19 +676,19 @@ class Collapser {
     std::make_heap(heap_.begin(), heap_.end(), std::greater<>{});
   }
 
-  bool link_ok(int32_t h) {
+  bool link_ok(int32_t h, Lane& ln) {
     const int32_t r = from(h), k = to(h), g = twin_[h];
     if (deg_[r] + deg_[k] - 4 < 3) return false;
     if (deg_[to(next(h))] <= 3 || deg_[to(next(g))] <= 3) return false;
-    ++tick_;
+    const uint32_t tick = ++ln.tick;
     int32_t x = g;
     do {
-      mark_[to(x)] = tick_;
+      mark_[to(x)] = tick;
       x = ccw(x);
     } while (x != g);
     x = ccw(ccw(h));
     for (int32_t i = 3; i < deg_[r]; ++i, x = ccw(x))
-      if (mark_[to(x)] == tick_) return false;
+      if (mark_[to(x)] == tick) return false;
     return true;
   }
 
@@ -510,9 +709,9 @@ class Collapser {
     return true;
   }
 
-  bool try_collapse(int32_t h, bool geometric) {
+  bool try_collapse(int32_t h, bool geometric, Lane& ln) {
     if (!pinned_.empty() && (pinned_[from(h)] || pinned_[to(h)])) return false;
-    if (!link_ok(h)) return false;
+    if (!link_ok(h, ln)) return false;
     int32_t r = from(h), k = to(h);
     const Quadric q = edge_quadric(r, k);
     Vec3 p;
@@ -525,21 +724,21 @@ class Collapser {
     if (geometric && (!fan_ok(ccw(h), deg_[r] - 2, p) || !fan_ok(ccw(g), deg_[k] - 2, p)))
       return false;
     Q_[k] = q;  // before collapse(): it re-costs k's edges with it
-    collapse(h, p);
+    collapse(h, p, ln);
     return true;
   }
 
-  void collapse(int32_t h, const Vec3& p) {
+  void collapse(int32_t h, const Vec3& p, Lane& ln) {
     const int32_t r = from(h), k = to(h), g = twin_[h];
     const int32_t y1 = to(next(h)), yj = to(next(g));
-    CollapseRecord& rec = s_.record;
+    CollapseRecord& rec = *ln.rec;
     rec.removed.push_back(order_[r]);
     rec.kept.push_back(order_[k]);
     rec.removed_pos.push_back(P_[r]);
     rec.kept_before.push_back(P_[k]);
     rec.kept_after.push_back(p);
-    rem_.push_back(r);
-    kept_.push_back(k);
+    ln.rem->push_back(r);
+    ln.kept->push_back(k);
     int32_t x = h;
     do {
       rec.ring.push_back(order_[to(x)]);
@@ -557,8 +756,9 @@ class Collapser {
     fdead_[h / 3] = fdead_[g / 3] = 1;
     for (int32_t d : {h, next(h), prev(h), g, next(g), prev(g)}) slot_[d].cost = kNoEntry;
     P_[k] = p;
-    removed_at_[r] = static_cast<int32_t>(rem_.size()) - 1;
-    --alive_count_;
+    removed_at_[r] = static_cast<int32_t>(ln.rem->size()) - 1;  // a chunk's own until merged
+    --*ln.alive;
+    if (chunks_ > 1) --chunk_alive_[r / chunk_size_];
 
     x = out_[k];
     do {
@@ -567,18 +767,18 @@ class Collapser {
     } while (x != out_[k]);
   }
 
-  double block_mse(size_t begin, int32_t block_vertices) {
-    const CollapseRecord& rec = s_.record;
-    ++tick_;
+  double block_mse(size_t begin, int32_t block_vertices, Lane& ln) {
+    const CollapseRecord& rec = *ln.rec;
+    const uint32_t tick = ++ln.tick;
     double sum = 0;
     for (size_t j = begin; j < rec.size(); ++j)
       for (int side = 0; side < 2; ++side) {
-        const int32_t v = side ? kept_[j - rec0_] : rem_[j - rec0_];
-        if (mark_[v] == tick_) continue;
-        mark_[v] = tick_;
+        const int32_t v = side ? (*ln.kept)[j - ln.rec0] : (*ln.rem)[j - ln.rec0];
+        if (mark_[v] == tick) continue;
+        mark_[v] = tick;
         const Vec3& pos = side ? rec.kept_before[j] : rec.removed_pos[j];
         int32_t rep = v;
-        while (out_[rep] < 0) rep = kept_[removed_at_[rep]];
+        while (out_[rep] < 0) rep = (*ln.kept)[removed_at_[rep]];
         double best = INFINITY;
         int32_t x = out_[rep];
         do {
@@ -623,8 +823,15 @@ class Collapser {
   };
   std::vector<Slot> slot_;
   std::vector<uint32_t> mark_;
-  uint32_t tick_ = 0;
   int32_t alive_count_ = 0;
+  Lane main_{&s_.record, &rem_, &kept_, rec0_, 0, &alive_count_};
+  int32_t chunk_size_ = 0, chunks_ = 1;  // chunks_ > 1: chunked batch passes
+  std::vector<int32_t> chunk_alive_;    // live vertices per chunk
+  std::vector<Chunk> chunk_;
+  std::vector<uint32_t> bucket_at_;     // snap_ by chunk: chunk c's edges at [bucket_at_[c], bucket_at_[c + 1]),
+                                        // the edges across chunks last
+  std::vector<uint64_t> border_;        // a chunked pass's sequence after the chunks
+  double rank_per_collapse_ = 3.0;      // chunked passes: snapshot edges per collapse of the last one
   double length_ = 0.0;  // SimplifyOptions::length_weight times the mean face area
   std::vector<uint64_t> heap_, parked_;
   std::vector<uint64_t> snap_, snap_tmp_;  // batch passes: sorted edge keys
