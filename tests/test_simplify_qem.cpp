@@ -208,6 +208,27 @@ TEST(Simplify, ErrorRuleFailingInAChunkStopsWithAValidMesh) {
   EXPECT_EQ(test::canonical(replay_splits(s)), test::canonical(m.F));
 }
 
+// SimplifyOptions::record = false (the reduction of a dense morph input): the same mesh, through the
+// plain and the chunked passes and the queue, with no record; the error rule, which undoes blocks from
+// the record, refuses it.
+TEST(Simplify, WithoutRecordGivesTheSameMeshAndNoRecord) {
+  for (int levels : {5, 7}) {
+    const TriMesh m = normalized_blob(levels);
+    SimplifyOptions o = to_count(3000);
+    const SimplifyResult a = simplify(m, o);
+    o.record = false;
+    const SimplifyResult b = simplify(m, o);
+    EXPECT_EQ(a.F, b.F) << levels;
+    EXPECT_EQ(a.V, b.V) << levels;
+    EXPECT_EQ(a.alive, b.alive) << levels;
+    EXPECT_EQ(b.record.size(), 0u);
+    EXPECT_TRUE(b.record.ring.empty());
+  }
+  SimplifyOptions rule;
+  rule.record = false;
+  EXPECT_THROW(simplify(normalized_blob(3), rule), InternalError);
+}
+
 // SimplifyOptions::pinned (the feature points of a reduced morph input): no collapse removes or moves
 // them, through the batch passes and the queue.
 TEST(Simplify, PinnedVerticesAreNeitherRemovedNorMoved) {

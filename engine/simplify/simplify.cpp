@@ -205,9 +205,9 @@ class Collapser {
   };
 
  public:
-  Collapser(SimplifyResult& s, const std::vector<Tri>& F, double length_weight, const std::vector<int32_t>& pinned,
-            const Exec& exec)
-      : s_(s), rec0_(s.record.size()), exec_(exec) {
+  Collapser(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& opt, const Exec& exec)
+      : s_(s), rec0_(s.record.size()), exec_(exec), record_(opt.record) {
+    const std::vector<int32_t>& pinned = opt.pinned;
     const int32_t n_in = static_cast<int32_t>(s.V.size());
     {
       std::vector<uint8_t> used(n_in, 0);
@@ -248,7 +248,7 @@ class Collapser {
         Q_[t[i]].add(q);
       }
     }
-    length_ = length_weight * area / static_cast<double>(std::max<size_t>(F_.size(), 1));
+    length_ = opt.length_weight * area / static_cast<double>(std::max<size_t>(F_.size(), 1));
     fdead_.assign(F_.size(), 0);
     slot_.assign(twin_.size(), Slot{});
     mark_.assign(nv, 0);
@@ -262,10 +262,12 @@ class Collapser {
       chunk_.resize(chunks_);
     }
     CollapseRecord& rec = s.record;
-    for (auto* v : {&rec.removed, &rec.kept}) v->reserve(v->size() + nv);
-    for (auto* v : {&rec.removed_pos, &rec.kept_before, &rec.kept_after}) v->reserve(v->size() + nv);
-    rec.ring_offset.reserve(rec.ring_offset.size() + nv);
-    rec.ring.reserve(rec.ring.size() + 7 * static_cast<size_t>(nv));
+    if (record_) {
+      for (auto* v : {&rec.removed, &rec.kept}) v->reserve(v->size() + nv);
+      for (auto* v : {&rec.removed_pos, &rec.kept_before, &rec.kept_after}) v->reserve(v->size() + nv);
+      rec.ring_offset.reserve(rec.ring_offset.size() + nv);
+      rec.ring.reserve(rec.ring.size() + 7 * static_cast<size_t>(nv));
+    }
     rem_.reserve(nv), kept_.reserve(nv);
     mm::for_range(exec_, int32_t(0), static_cast<int32_t>(twin_.size()), 4096, [&](int32_t lo, int32_t hi) {
       for (int32_t h = lo; h < hi; ++h)
@@ -732,20 +734,22 @@ class Collapser {
     const int32_t r = from(h), k = to(h), g = twin_[h];
     const int32_t y1 = to(next(h)), yj = to(next(g));
     CollapseRecord& rec = *ln.rec;
-    rec.removed.push_back(order_[r]);
-    rec.kept.push_back(order_[k]);
-    rec.removed_pos.push_back(P_[r]);
-    rec.kept_before.push_back(P_[k]);
-    rec.kept_after.push_back(p);
+    if (record_) {
+      rec.removed.push_back(order_[r]);
+      rec.kept.push_back(order_[k]);
+      rec.removed_pos.push_back(P_[r]);
+      rec.kept_before.push_back(P_[k]);
+      rec.kept_after.push_back(p);
+    }
     ln.rem->push_back(r);
     ln.kept->push_back(k);
     int32_t x = h;
     do {
-      rec.ring.push_back(order_[to(x)]);
+      if (record_) rec.ring.push_back(order_[to(x)]);
       F_[x / 3][x % 3] = k;
       x = ccw(x);
     } while (x != h);
-    rec.ring_offset.push_back(static_cast<int32_t>(rec.ring.size()));
+    if (record_) rec.ring_offset.push_back(static_cast<int32_t>(rec.ring.size()));
 
     const int32_t t1 = twin_[next(h)], t2 = twin_[prev(h)];  // y1 -> k, now k -> y1
     const int32_t t3 = twin_[next(g)], t4 = twin_[prev(g)];  // yj -> k, k -> yj
@@ -810,6 +814,7 @@ class Collapser {
   SimplifyResult& s_;
   const size_t rec0_;            // record size when this run started
   const Exec exec_;              // edges' costs computed side by side (each edge's alone: the same bits)
+  const bool record_;            // SimplifyOptions::record
   std::vector<int32_t> order_;   // internal vertex -> input vertex
   std::vector<Vec3> P_;          // positions, internal numbering
   std::vector<Tri> F_;
@@ -840,7 +845,9 @@ class Collapser {
 };
 
 void run(SimplifyResult& s, const std::vector<Tri>& F, const SimplifyOptions& opt, bool fallback, const Exec& exec) {
-  Collapser c(s, F, opt.length_weight, opt.pinned, exec);
+  if (!opt.record && opt.use_error_rule && opt.window > 0)
+    throw InternalError("simplify: the error rule undoes blocks from the record, which record = false drops");
+  Collapser c(s, F, opt, exec);
   s.stop = c.run(opt, fallback);
   if (s.stop != StopReason::ErrorThreshold) c.finish();
   s.vertices = 0;

@@ -38,6 +38,7 @@ struct SimplifyOptions {
   // short edges first, instead of into fans of needles.
   double length_weight = 0.0;
   std::vector<int32_t> pinned;  // vertices never removed nor moved: no collapse touches them
+  bool record = true;           // false: no CollapseRecord (nothing to replay; needs use_error_rule off)
 };
 
 enum class StopReason { TargetReached, ErrorThreshold, NoValidCollapse };
