@@ -56,7 +56,8 @@ struct SimplifyResult {
 };
 
 // Simplifies a closed, 2-manifold, genus-0 mesh (validated input). Deterministic: the parallel path
-// (the edges' costs computed side by side, simplify.cpp) gives the serial path's result bit for bit,
+// (the edges' costs computed side by side and, on meshes of 65536 vertices or more, the first batch
+// passes' collapses in chunks side by side, simplify.cpp) gives the serial path's result bit for bit,
 // whatever the thread count.
 SimplifyResult simplify(const TriMesh& mesh, const SimplifyOptions& opt, const Exec& exec = {});
 
