@@ -603,8 +603,8 @@ class Collapser {
   }
 
   // A chunked batch pass of about `goal` collapses: the edges as cheap as the (rank_per_collapse_ goal)-th
-  // (the last pass's edges per collapse, 3 at first: the serial pass went as far down), each chunk's
-  // side by side (at most its share of the vertices above `floor`, by its live ones), merged into the
+  // of the sorted snapshot (the sorted edges per collapse of the last chunked pass, 3 at first), each
+  // chunk's side by side (at most its share of the vertices above `floor`, by its live ones), merged into the
   // run in chunk order; border_ then receives the rest of the pass in cost order (the deferred edges and
   // the edges across chunks). Returns the record index of the first failing block of the error rule
   // (kNone: none), adds the chunks' collapses to done.
