@@ -6,17 +6,20 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <atomic>
 #include <cmath>
 #include <numbers>
 #include <thread>
 
 #include "engine/check/surface_defects.hpp"
+#include "engine/core/error.hpp"
 #include "engine/gen/shapes.hpp"
 #include "engine/gen/topology.hpp"
 #include "engine/morph/frame_path.hpp"
 #include "engine/morph/interpolate.hpp"
 #include "engine/morph/rigidity.hpp"
 #include "engine/morph/rigid_path.hpp"
+#include "engine/morph/sparse_cholesky.hpp"
 
 using namespace mm;
 
@@ -320,4 +323,43 @@ TEST(SparseCholesky, OpenMpRegionsBindToTheInlineRunnerAndRunOnceOnTheCallingThr
   }, &calls, 4, 0);
   EXPECT_EQ(calls.count, 1);
   EXPECT_EQ(calls.on, std::this_thread::get_id());
+}
+
+// CHOLMOD's dense supernode blocks go through the serial OpenBLAS, whose buffers are shared and unlocked
+// (built without USE_LOCKING): two factorizations at once, as a batch's concurrent morphs run them, gave
+// "not positive definite" in 2 of 60 batches of tests/data/batch. Factorizations from several threads at
+// once must each give the factor of one alone, bitwise.
+TEST(SparseCholesky, FactorizationsOnSeveralThreadsAtOnceGiveTheFactorOfOneAlone) {
+  constexpr int32_t side = 90, n = side * side;  // a grid Laplacian plus the identity: supernodes of dozens of columns
+  std::vector<Eigen::Triplet<double>> t;
+  for (int32_t y = 0; y < side; ++y)
+    for (int32_t x = 0; x < side; ++x) {
+      const int32_t i = y * side + x;
+      t.emplace_back(i, i, 5.0 + 0.001 * (i % 7));
+      if (x > 0) t.emplace_back(i, i - 1, -1.0);
+      if (y > 0) t.emplace_back(i, i - side, -1.0);
+    }
+  Eigen::SparseMatrix<double> lower(n, n);
+  lower.setFromTriplets(t.begin(), t.end());
+  auto solved = [&] {
+    const SparseCholesky f(lower);
+    std::vector<double> Y(n);
+    for (int32_t i = 0; i < n; ++i) Y[f.position(i)] = std::sin(0.1 * i);
+    f.solve_in_place(Y.data(), 1);
+    return Y;
+  };
+  const std::vector<double> alone = solved();
+  std::atomic<int> wrong{0}, failed{0};
+  std::vector<std::thread> threads;
+  for (int k = 0; k < 4; ++k)
+    threads.emplace_back([&] {
+      for (int r = 0; r < 15; ++r) try {
+          if (solved() != alone) ++wrong;
+        } catch (const Error&) {
+          ++failed;
+        }
+    });
+  for (std::thread& th : threads) th.join();
+  EXPECT_EQ(wrong.load(), 0);
+  EXPECT_EQ(failed.load(), 0);
 }

@@ -2,6 +2,7 @@
 
 #include <cholmod.h>
 
+#include <mutex>
 #include <string>
 
 #include "engine/core/error.hpp"
@@ -83,12 +84,27 @@ SparseCholesky::SparseCholesky(const Eigen::SparseMatrix<double>& lower, bool fa
   if (factor) factorize(lower);
 }
 
+// One factorization at a time in the process: its dense blocks go through the serial OpenBLAS, which
+// Debian builds without USE_LOCKING, so two calls at once share its buffers (batch morphs on several
+// threads got wrong factors, or "not positive definite", test_morph_rigid's SparseCholesky test). The
+// factorization opens no TBB task, so the lock cannot hold up one that its holder waits for.
+namespace {
+std::mutex& blas_mutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
+
 void SparseCholesky::factorize(const Eigen::SparseMatrix<double>& lower) {
   const int64_t n = lower.rows();
   const CholmodLower m(lower);
   cholmod_common& c = f_->common;
-  if (n != size() || !cholmod_l_factorize(const_cast<cholmod_sparse*>(&m.A), f_->L, &c) || c.status != CHOLMOD_OK ||
-      !f_->L->is_super || static_cast<int64_t>(f_->L->minor) != n)
+  bool ok = n == size();
+  if (ok) {
+    const std::lock_guard<std::mutex> lock(blas_mutex());
+    ok = cholmod_l_factorize(const_cast<cholmod_sparse*>(&m.A), f_->L, &c);
+  }
+  if (!ok || c.status != CHOLMOD_OK || !f_->L->is_super || static_cast<int64_t>(f_->L->minor) != n)
     throw Error("sparse Cholesky: the matrix (" + std::to_string(n) + " unknowns) is not positive definite or too"
                 " large (CHOLMOD status " + std::to_string(c.status) + ")");
 }
