@@ -113,6 +113,7 @@ void BM_SimplifyChunked(benchmark::State& state) {
   opt.target_vertices = 1000;
   opt.use_error_rule = false;
   opt.length_weight = 0.01;  // the sphere stage's
+  opt.chunked = true;
   SimplifyResult s;
   for (auto _ : state) {
     s = simplify(m, opt, Exec{serial, 0});

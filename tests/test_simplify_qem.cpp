@@ -79,6 +79,11 @@ SimplifyOptions to_count(int32_t n) {
   return o;
 }
 
+SimplifyOptions chunked(SimplifyOptions o) {
+  o.chunked = true;
+  return o;
+}
+
 }  // namespace
 
 TEST(Simplify, TopologyKeptAtTargets) {
@@ -159,7 +164,7 @@ TEST(Simplify, ChunkedPassesGiveTheSameResultBitwiseOnEveryPath) {
   ASSERT_GE(m.num_vertices(), 65536);
   SimplifyOptions rule;
   rule.max_error = 3e-9;  // fails in the second pass, among the chunks
-  for (const SimplifyOptions& o : {to_count(20000), to_count(100000), rule}) {
+  for (const SimplifyOptions& o : {chunked(to_count(20000)), chunked(to_count(100000)), chunked(rule)}) {
     const SimplifyResult a = simplify(m, o, Exec{true, 0});
     for (int threads : {1, 2}) {
       const SimplifyResult b = simplify(m, o, Exec{false, threads});
@@ -175,12 +180,22 @@ TEST(Simplify, ChunkedPassesGiveTheSameResultBitwiseOnEveryPath) {
   }
 }
 
+// SimplifyOptions::chunked is an option: without it a large mesh takes the plain passes (so the tests
+// above exercise the chunks: their result differs), and a paper-size mesh takes them either way.
+TEST(Simplify, ChunkedPassesAreTakenOnlyWhenAskedAndOnLargeMeshes) {
+  const TriMesh large = normalized_blob(7), small = normalized_blob(5);
+  EXPECT_NE(simplify(large, to_count(20000)).V, simplify(large, chunked(to_count(20000))).V);
+  const SimplifyResult a = simplify(small, to_count(2000)), b = simplify(small, chunked(to_count(2000)));
+  EXPECT_EQ(a.V, b.V);
+  EXPECT_EQ(a.F, b.F);
+}
+
 // The chunks' records, merged in chunk order, are one valid collapse sequence: it replays back to the
 // input's faces and positions, and before each sampled collapse r's fan is the recorded ring. Pinned
 // vertices stay, unmoved, in the chunks as in the queue.
 TEST(Simplify, ChunkedPassesKeepTopologyAndPinsAndReplayBackToTheInput) {
   const TriMesh m = normalized_blob(7);
-  SimplifyOptions o = to_count(20000);
+  SimplifyOptions o = chunked(to_count(20000));
   o.pinned = {0, 7, 50000, 120000, m.num_vertices() - 1};
   const SimplifyResult s = simplify(m, o);
   EXPECT_EQ(s.stop, StopReason::TargetReached);
@@ -197,7 +212,7 @@ TEST(Simplify, ChunkedPassesKeepTopologyAndPinsAndReplayBackToTheInput) {
 // that pass undone, and the result is still a valid mesh that replays back to the input.
 TEST(Simplify, ErrorRuleFailingInAChunkStopsWithAValidMesh) {
   const TriMesh m = normalized_blob(7);
-  SimplifyOptions o;
+  SimplifyOptions o = chunked({});
   o.max_error = 1e-9;  // fails in the first pass
   const SimplifyResult s = simplify(m, o);
   EXPECT_EQ(s.stop, StopReason::ErrorThreshold);
@@ -214,7 +229,7 @@ TEST(Simplify, ErrorRuleFailingInAChunkStopsWithAValidMesh) {
 TEST(Simplify, WithoutRecordGivesTheSameMeshAndNoRecord) {
   for (int levels : {5, 7}) {
     const TriMesh m = normalized_blob(levels);
-    SimplifyOptions o = to_count(3000);
+    SimplifyOptions o = chunked(to_count(3000));
     const SimplifyResult a = simplify(m, o);
     o.record = false;
     const SimplifyResult b = simplify(m, o);

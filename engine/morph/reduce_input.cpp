@@ -20,6 +20,7 @@ ReducedInput reduce_input(const TriMesh& mesh, int32_t max_vertices, const std::
   opt.length_weight = 0.01;  // the sphere stage's (SphereOptions::simplify): no needle fans on flat sides
   opt.pinned = pinned;
   opt.record = false;  // nothing replays the reduction: its record would be 100 bytes per removed vertex
+  opt.chunked = true;
   ReducedInput r;
   const SimplifyResult s = simplify(mesh, opt, exec);
   r.mesh = compact(s, r.input);

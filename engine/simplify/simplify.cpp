@@ -17,8 +17,9 @@
 // along a Morton curve (the loop is bound by memory latency); record and result use the input numbering.
 // On the parallel path the edges' costs are computed side by side (the first ones, and the re-costed ones
 // before each batch pass and before the queue): each edge's alone, so the result is the serial one bit
-// for bit; so is each batch pass's sorted snapshot (a stable radix sort, chunks side by side). On a mesh
-// of 65536 vertices or more the first batch passes run in chunks of the vertices side by side (below);
+// for bit; so is each batch pass's sorted snapshot (a stable radix sort, chunks side by side). With
+// SimplifyOptions::chunked, on a mesh of 65536 vertices or more, the first batch passes run in chunks of
+// the vertices side by side (below);
 // the serial path runs the same chunks one after the other, so its result is the parallel one too.
 //
 // A collapse of edge (r -> k) into position p is accepted only if
@@ -73,7 +74,8 @@ constexpr double kMinQuality = 0.02;  // 4 sqrt(3) area / sum(edge^2); 1 for an 
 // at 2000 vertices.
 constexpr int32_t kBatchFloor = 5000;
 constexpr int32_t kMinBatch = 64;
-// Chunked batch passes (the parallel QEM): a mesh of at least kChunkedMesh vertices is cut into chunks
+// Chunked batch passes (the parallel QEM, SimplifyOptions::chunked): a mesh of at least kChunkedMesh
+// vertices is cut into chunks
 // of consecutive internal (Morton) numbers, max(kChunkMin, n / kMaxChunks) each, fixed for the run.
 // While at least kChunkedFloor vertices live, a pass runs each chunk's own edges side by side, in cost
 // order up to the pass's cost bound (the cost of the sorted edge at rank (edges per collapse of the last
@@ -83,8 +85,9 @@ constexpr int32_t kMinBatch = 64;
 // sequence, and the result does not depend on the schedule. The edges across chunks, and those deferred
 // for a ring outside, follow in one sequence in cost order up to the same bound. The error rule judges
 // each chunk's collapses in blocks of `window`; a failing block undoes itself and every later chunk's
-// part of the pass. Measured on the 1M-vertex armadillo and horse at 20000, 2000 and 500 vertices:
-// Hausdorff 0.83-1.28x the plain passes' (5 of 6 lower); paper-size meshes stay on the plain passes.
+// part of the pass. Measured on the 1M-vertex armadillo and horse at 100000, 50000, 20000, 10000, 2000
+// and 500 vertices (plain QEM): Hausdorff 0.26-1.51x the plain passes', higher in 8 of 12, so it is an
+// option; paper-size meshes stay on the plain passes whatever it says.
 constexpr int32_t kChunkMin = 8192;
 constexpr int32_t kMaxChunks = 32;
 constexpr int32_t kChunkedMesh = 65536;   // smaller meshes: the plain passes only
@@ -255,7 +258,7 @@ class Collapser {
     removed_at_.assign(nv, -1);
     alive_count_ = nv;
     chunk_size_ = std::max(kChunkMin, (nv + kMaxChunks - 1) / kMaxChunks);
-    chunks_ = nv >= kChunkedMesh ? (nv + chunk_size_ - 1) / chunk_size_ : 1;
+    chunks_ = opt.chunked && nv >= kChunkedMesh ? (nv + chunk_size_ - 1) / chunk_size_ : 1;
     if (chunks_ > 1) {
       chunk_alive_.assign(chunks_, 0);
       for (int32_t v = 0; v < nv; ++v) ++chunk_alive_[v / chunk_size_];

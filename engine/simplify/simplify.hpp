@@ -39,6 +39,11 @@ struct SimplifyOptions {
   double length_weight = 0.0;
   std::vector<int32_t> pinned;  // vertices never removed nor moved: no collapse touches them
   bool record = true;           // false: no CollapseRecord (nothing to replay; needs use_error_rule off)
+  // Chunked batch passes side by side on meshes of 65536 vertices or more (simplify.cpp): faster on
+  // several cores, on every path the same result, but not the plain passes' (their Hausdorff distance
+  // measured 0.26-1.51x the plain passes', higher in 8 of 12 cases); the sphere stage and the reduction
+  // of dense morph inputs use them, `metamorph simplify` does not.
+  bool chunked = false;
 };
 
 enum class StopReason { TargetReached, ErrorThreshold, NoValidCollapse };
@@ -56,8 +61,8 @@ struct SimplifyResult {
 };
 
 // Simplifies a closed, 2-manifold, genus-0 mesh (validated input). Deterministic: the parallel path
-// (the edges' costs computed side by side and, on meshes of 65536 vertices or more, the first batch
-// passes' collapses in chunks side by side, simplify.cpp) gives the serial path's result bit for bit,
+// (the edges' costs computed side by side and, with `chunked` on meshes of 65536 vertices or more, the
+// first batch passes' collapses in chunks side by side, simplify.cpp) gives the serial path's result bit for bit,
 // whatever the thread count.
 SimplifyResult simplify(const TriMesh& mesh, const SimplifyOptions& opt, const Exec& exec = {});
 

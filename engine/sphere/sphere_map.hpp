@@ -30,7 +30,7 @@ struct SphereOptions {
   // The paper's rule (T_err, window), with a small length term: plain QEM decimates a flat side into
   // fans of needles (zero cost), whose vertex splits then have no room on the sphere (a 1M-face plate
   // and hand failed so).
-  SimplifyOptions simplify = {.length_weight = 0.01, .pinned = {}};
+  SimplifyOptions simplify = {.length_weight = 0.01, .pinned = {}, .record = true, .chunked = true};
   int32_t max_coarse = 1000;         // cap on the coarse mesh handed to flattening
   int32_t flatten_attempts = 2;      // flatten at max_coarse, then at 1/4 of that, ...
   FlattenOptions flatten;
