@@ -75,8 +75,8 @@ constexpr double kMinQuality = 0.02;  // 4 sqrt(3) area / sum(edge^2); 1 for an 
 constexpr int32_t kBatchFloor = 5000;
 constexpr int32_t kMinBatch = 64;
 // Chunked batch passes (the parallel QEM, SimplifyOptions::chunked): a mesh of at least kChunkedMesh
-// vertices is cut into chunks
-// of consecutive internal (Morton) numbers, max(kChunkMin, n / kMaxChunks) each, fixed for the run.
+// vertices is cut into chunks of consecutive internal (Morton) numbers, max(kChunkMin, n / kMaxChunks)
+// each, fixed for the run.
 // While at least kChunkedFloor vertices live, a pass runs each chunk's own edges side by side, in cost
 // order up to the pass's cost bound (the cost of the sorted edge at rank (edges per collapse of the last
 // pass) x goal, so that about `goal` collapse) and at most the chunk's share of the vertices above the
@@ -607,9 +607,9 @@ class Collapser {
 
   // A chunked batch pass of about `goal` collapses: the edges as cheap as the (rank_per_collapse_ goal)-th
   // of the sorted snapshot (the sorted edges per collapse of the last chunked pass, 3 at first), each
-  // chunk's side by side (at most its share of the vertices above `floor`, by its live ones), merged into the
-  // run in chunk order; border_ then receives the rest of the pass in cost order (the deferred edges and
-  // the edges across chunks). Returns the record index of the first failing block of the error rule
+  // chunk's side by side (at most its share of the vertices above `floor`, by its live ones), merged
+  // into the run in chunk order; border_ then receives the rest of the pass in cost order (the deferred
+  // edges and the edges across chunks). Returns the record index of the first failing block of the error rule
   // (kNone: none), adds the chunks' collapses to done.
   size_t chunked_pass(int32_t goal, int32_t floor, const SimplifyOptions& opt, int32_t& done) {
     if (snap_.empty()) return kNone;
