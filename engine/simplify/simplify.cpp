@@ -55,6 +55,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "engine/core/error.hpp"
@@ -304,10 +305,22 @@ class Collapser {
     // at most half of the vertices above kBatchFloor per pass. Edges not re-costed keep their exact
     // cost, so the order differs from the heap's only near this pass's collapses.
     batching_ = true;
+    int32_t done = 0;
+    // The keys in order, skipping those re-costed since, up to `limit` collapses of the pass; true when
+    // the error rule stops the run.
+    auto take = [&](const std::vector<uint64_t>& keys, int32_t limit) {
+      for (size_t i = 0; i < keys.size() && done < limit && alive_count_ > floor; ++i) {
+        const int32_t h = static_cast<int32_t>(keys[i] & 0xffffffffu);
+        if (slot_[h].cost != static_cast<uint32_t>(keys[i] >> 32) || !try_collapse(h, true, main_)) continue;
+        ++done;
+        if (rule_stops()) return true;
+      }
+      return false;
+    };
     while (alive_count_ > floor && (alive_count_ - kBatchFloor) / 2 >= kMinBatch) {
       snapshot();
       const int32_t goal = (alive_count_ - kBatchFloor) / 2;
-      int32_t done = 0;
+      done = 0;
       if (chunks_ > 1 && alive_count_ >= kChunkedFloor) {
         const size_t failed = chunked_pass(goal, floor, opt, done);
         if (failed != kNone) {
@@ -316,19 +329,9 @@ class Collapser {
         }
         block_start = s_.record.size();  // the chunks judged their own blocks
         block_vertices = alive_count_;
-        for (size_t i = 0; i < border_.size() && alive_count_ > floor; ++i) {
-          const int32_t h = static_cast<int32_t>(border_[i] & 0xffffffffu);
-          if (slot_[h].cost != static_cast<uint32_t>(border_[i] >> 32) || !try_collapse(h, true, main_)) continue;
-          ++done;
-          if (rule_stops()) return StopReason::ErrorThreshold;
-        }
-      } else {
-        for (size_t i = 0; i < snap_.size() && done < goal && alive_count_ > floor; ++i) {
-          const int32_t h = static_cast<int32_t>(snap_[i] & 0xffffffffu);
-          if (slot_[h].cost != static_cast<uint32_t>(snap_[i] >> 32) || !try_collapse(h, true, main_)) continue;
-          ++done;
-          if (rule_stops()) return StopReason::ErrorThreshold;
-        }
+        if (take(border_, std::numeric_limits<int32_t>::max())) return StopReason::ErrorThreshold;
+      } else if (take(snap_, goal)) {
+        return StopReason::ErrorThreshold;
       }
       if (done == 0) break;
     }
